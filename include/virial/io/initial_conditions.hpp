@@ -1,0 +1,63 @@
+// Initial conditions in GADGET's HDF5 layout (ICFormat 3): /Header attributes and one
+// group PartTypeT per particle type present; single files or multi-file sets
+// name.0.hdf5 ... name.K.hdf5; float32 or float64 values, uint32 or uint64 IDs, masses
+// from MassTable or a Masses dataset (INTERFACE.md "Initial conditions").
+#pragma once
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "virial/core/box.hpp"
+#include "virial/core/communicator.hpp"
+#include "virial/core/particles.hpp"
+
+namespace virial {
+
+struct InitialConditionsInfo {
+  std::vector<std::string> files;                        // in file order
+  std::vector<std::array<std::uint64_t, kParticleTypes>> per_file;  // NumPart_ThisFile
+  std::array<std::uint64_t, kParticleTypes> total{};     // summed over the files
+  std::array<double, kParticleTypes> mass_table{};
+  double time = 0;
+  std::vector<double> box_size;                          // as in the header: 1 or 3 values
+  int flag_entropy = 0;
+  std::array<std::vector<std::string>, kParticleTypes> datasets;  // present in every file
+  std::uint64_t total_particles() const;
+};
+
+// The files an InitCondFile names, GADGET-4's way: `.hdf5` is appended unless present;
+// when NAME.hdf5 does not exist, the set NAME.0.hdf5 ... (NumFilesPerSnapshot files).
+// Throws InputError naming what was tried.
+std::vector<std::string> resolve_initial_conditions_files(const std::string& init_cond_file);
+
+// Opens every file and checks its header and datasets: counts that agree with the
+// datasets' lengths, shapes, every field the store requires (Masses unless the
+// MassTable gives it), at least one particle. Any rank may call it; reads no data.
+InitialConditionsInfo inspect_initial_conditions(const std::string& init_cond_file, const ParticleStore& store);
+
+// Reads the ICs into an empty store, each rank an equal share of every type, and checks
+// the values: finite positions, velocities, masses and energies, no negative mass, no
+// duplicate ID. Positions are wrapped into a periodic box. Collective.
+InitialConditionsInfo read_initial_conditions(const std::string& init_cond_file, const Communicator& comm,
+                                              ParticleStore& store, const Box& box);
+
+// Throws InputError naming a duplicated ID, if any (collective; IDs hashed to ranks).
+void check_unique_ids(const Communicator& comm, const ParticleStore& store, const std::string& source);
+
+// One particle type, as written by the IC generators.
+struct ParticleSet {
+  std::vector<Vec3> position, velocity;
+  std::vector<double> mass;
+  std::vector<std::uint64_t> id;
+  std::vector<double> internal_energy, smoothing_length;  // gas only; may be empty
+  std::map<std::string, std::vector<double>> extra;        // further scalar datasets
+  std::size_t size() const { return id.size(); }
+};
+
+// Writes an IC file serially (the generators run on one rank). box: 1 or 3 values.
+void write_initial_conditions(const std::string& path, const std::array<ParticleSet, kParticleTypes>& types,
+                              const std::vector<double>& box, double time = 0);
+
+}  // namespace virial

@@ -1,0 +1,364 @@
+#include "virial/app/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+
+#include "virial/core/errors.hpp"
+#include "virial/core/log.hpp"
+#include "virial/integrate/output_times.hpp"
+#include "virial/io/initial_conditions.hpp"
+#include "virial/io/restart.hpp"
+#include "virial/io/snapshot.hpp"
+
+namespace virial {
+namespace fs = std::filesystem;
+
+namespace {
+volatile std::sig_atomic_t stop_signal_received = 0;
+extern "C" void on_stop_signal(int) { stop_signal_received = 1; }
+
+std::string duration_text(double seconds) {
+  if (!std::isfinite(seconds)) return "?";
+  if (seconds < 120) return format("%.0f s", seconds);
+  if (seconds < 7200) return format("%.1f min", seconds / 60);
+  return format("%.1f h", seconds / 3600);
+}
+}  // namespace
+
+void Simulation::install_signal_handlers() {
+  std::signal(SIGTERM, on_stop_signal);
+  std::signal(SIGUSR1, on_stop_signal);
+}
+
+Simulation::Simulation(const Communicator& comm, ParameterSet params)
+    : comm_(comm),
+      params_(std::move(params)),
+      config_(make_run_config(params_)),
+      units_(Units::from_parameters(params_)),
+      domain_(comm, config_.box),
+      timeline_(config_.time_begin, config_.time_max) {
+  phase_domain_ = timers_.declare("domain");
+  phase_gravity_ = timers_.declare("gravity");
+  phase_density_ = timers_.declare("density");
+  phase_force_ = timers_.declare("force");
+  phase_integrate_ = timers_.declare("integrate");
+  phase_io_ = timers_.declare("io");
+  snapshot_times_ = snapshot_times(params_);
+  if (config_.files_per_snapshot > comm_.size())
+    throw ConfigError(format("%s: NumFilesPerSnapshot %d is more than the %d ranks; use at most one file per rank",
+                             params_.file().c_str(), config_.files_per_snapshot, comm_.size()));
+}
+
+// ---------------------------------------------------------------- setup
+
+void Simulation::start_fresh() {
+  read_initial_conditions(config_.init_cond_file, comm_, store_, config_.box);
+  total_particles_ = comm_.sum<std::uint64_t>(store_.size());
+  {
+    ScopedPhase timing(timers_, phase_domain_);
+    domain_.decompose(store_);
+  }
+  state_ = State{};
+  state_.next_statistics_time = config_.time_begin;
+  std::vector<std::size_t> all(store_.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  compute_forces(all);
+  kick_and_new_steps(all, true);
+}
+
+void Simulation::start_from_restart() {
+  RestartArchive archive = RestartArchive::load(comm_, config_.output_dir);
+  state_ = archive.value<State>("simulation.state");
+  archive.get_particles(store_);
+  total_particles_ = comm_.sum<std::uint64_t>(store_.size());
+  log::info(format("continuing from the restart files at t = %.10g (step %lld)", timeline_.time(state_.ti_current),
+                   static_cast<long long>(state_.step)));
+}
+
+void Simulation::write_restart() {
+  ScopedPhase timing(timers_, phase_io_);
+  RestartArchive archive;
+  archive.put_value("simulation.state", state_);
+  archive.put_particles(store_);
+  archive.save(comm_, config_.output_dir);
+  wall_last_restart_ = PhaseTimers::now();
+  log::info(format("restart files written at t = %.10g (step %lld)", timeline_.time(state_.ti_current),
+                   static_cast<long long>(state_.step)));
+}
+
+void Simulation::open_tables(bool from_restart) {
+  if (!comm_.is_root()) return;
+  const fs::path energy = fs::path(config_.output_dir) / "energy.csv";
+  const fs::path timings = fs::path(config_.output_dir) / "timings.csv";
+  if (from_restart) {
+    // Rows written after the restart point belong to the run that was stopped.
+    if (fs::exists(energy)) fs::resize_file(energy, state_.energy_csv_bytes);
+    if (fs::exists(timings)) fs::resize_file(timings, state_.timings_csv_bytes);
+    return;
+  }
+  std::FILE* e = std::fopen(energy.c_str(), "w");
+  std::FILE* t = std::fopen(timings.c_str(), "w");
+  if (!e || !t) throw InputError("cannot write energy.csv / timings.csv in OutputDir '" + config_.output_dir + "'");
+  std::fputs("time,step,e_kin,e_therm,e_pot,e_total,px,py,pz\n", e);
+  std::fputs("step,time,dt,n_active,wall", t);
+  for (const auto& phase : timers_.phases()) std::fprintf(t, ",%s", phase.c_str());
+  std::fputs("\n", t);
+  state_.energy_csv_bytes = static_cast<std::uint64_t>(std::ftell(e));
+  state_.timings_csv_bytes = static_cast<std::uint64_t>(std::ftell(t));
+  std::fclose(e);
+  std::fclose(t);
+}
+
+// ---------------------------------------------------------------- integration
+
+double Simulation::step_length(std::size_t) const {
+  // No force criterion is active yet: every particle takes the largest step.
+  return config_.max_step;
+}
+
+double Simulation::mid_step_time(std::size_t i) const {
+  auto bins = store_.get<std::int32_t>(store_.core().time_bin);
+  auto begins = store_.get<std::int64_t>(store_.core().step_begin);
+  return timeline_.time(begins[i]) + 0.5 * timeline_.step_time(bins[i]);
+}
+
+Ticks Simulation::next_sync_point() const {
+  auto bins = store_.get<std::int32_t>(store_.core().time_bin);
+  auto begins = store_.get<std::int64_t>(store_.core().step_begin);
+  Ticks next = kTimeBase;
+  for (std::size_t i = 0; i < store_.size(); ++i) next = std::min(next, begins[i] + Timeline::step_ticks(bins[i]));
+  return comm_.min<long long>(next);
+}
+
+std::vector<std::size_t> Simulation::active_particles() const {
+  auto bins = store_.get<std::int32_t>(store_.core().time_bin);
+  auto begins = store_.get<std::int64_t>(store_.core().step_begin);
+  std::vector<std::size_t> active;
+  for (std::size_t i = 0; i < store_.size(); ++i)
+    if (begins[i] + Timeline::step_ticks(bins[i]) == state_.ti_current) active.push_back(i);
+  return active;
+}
+
+void Simulation::compute_forces(const std::vector<std::size_t>& active) {
+  // The effects of Physics add their accelerations here (gravity, hydro, modules).
+  auto acc = store_.get<Vec3>(store_.core().acceleration);
+  for (std::size_t i : active) acc[i] = {0, 0, 0};
+}
+
+void Simulation::kick_and_new_steps(const std::vector<std::size_t>& active, bool first_step) {
+  ScopedPhase timing(timers_, phase_integrate_);
+  auto vel = store_.get<Vec3>(store_.core().velocity);
+  auto acc = store_.get<Vec3>(store_.core().acceleration);
+  auto bins = store_.get<std::int32_t>(store_.core().time_bin);
+  auto begins = store_.get<std::int64_t>(store_.core().step_begin);
+  auto ids = store_.get<std::uint64_t>(store_.core().id);
+  const double now = timeline_.time(state_.ti_current);
+  std::string problem;
+  for (std::size_t i : active) {
+    if (!first_step) vel[i] += acc[i] * timeline_.kick_factor(mid_step_time(i), now);  // second half-kick
+    double wanted = std::min(step_length(i), config_.max_step);
+    int bin = timeline_.bin_for_step(wanted, state_.ti_current);
+    if (bin < 0 || wanted < config_.min_step) {
+      problem = format("particle ID %llu wants a step of %g, below MinSizeTimestep %g or one tick of the timeline",
+                       static_cast<unsigned long long>(ids[i]), wanted, config_.min_step);
+      break;
+    }
+    bins[i] = bin;
+    begins[i] = state_.ti_current;
+    vel[i] += acc[i] * timeline_.kick_factor(now, mid_step_time(i));  // first half-kick
+  }
+  if (std::string first = comm_.first_nonempty(problem); !first.empty()) throw NumericalError(first);
+}
+
+void Simulation::drift_to(Ticks ti_next) {
+  ScopedPhase timing(timers_, phase_integrate_);
+  auto pos = store_.get<Vec3>(store_.core().position);
+  auto vel = store_.get<Vec3>(store_.core().velocity);
+  const double factor = timeline_.drift_factor(timeline_.time(state_.ti_current), timeline_.time(ti_next));
+  for (std::size_t i = 0; i < store_.size(); ++i) pos[i] = config_.box.wrap(pos[i] + vel[i] * factor);
+  state_.ti_current = ti_next;
+}
+
+std::vector<Vec3> Simulation::predicted_velocities(double time) const {
+  auto vel = store_.get<Vec3>(store_.core().velocity);
+  auto acc = store_.get<Vec3>(store_.core().acceleration);
+  std::vector<Vec3> out(store_.size());
+  for (std::size_t i = 0; i < store_.size(); ++i) out[i] = vel[i] + acc[i] * timeline_.kick_factor(mid_step_time(i), time);
+  return out;
+}
+
+// ---------------------------------------------------------------- output
+
+void Simulation::write_snapshots_before(double time_limit, bool inclusive) {
+  while (state_.next_snapshot < static_cast<std::int64_t>(snapshot_times_.size())) {
+    const double t_out = snapshot_times_[state_.next_snapshot];
+    if (inclusive ? t_out > time_limit : t_out >= time_limit) break;
+    ScopedPhase timing(timers_, phase_io_);
+    // Positions drifted and velocities predicted to exactly t_out; the state is untouched.
+    const double now = timeline_.time(state_.ti_current);
+    auto pos = store_.get<Vec3>(store_.core().position);
+    auto vel = store_.get<Vec3>(store_.core().velocity);
+    std::vector<Vec3> drifted(store_.size());
+    const double factor = timeline_.drift_factor(now, t_out);
+    for (std::size_t i = 0; i < store_.size(); ++i) drifted[i] = config_.box.wrap(pos[i] + vel[i] * factor);
+    std::vector<Vec3> velocities = predicted_velocities(t_out);
+    SnapshotContent content;
+    content.time = t_out;
+    content.box_size = config_.box_size;
+    content.parameters = &params_;
+    content.overrides[store_.core().position] = std::as_bytes(std::span<const Vec3>(drifted));
+    content.overrides[store_.core().velocity] = std::as_bytes(std::span<const Vec3>(velocities));
+    std::string path = write_snapshot(comm_, store_, content, config_.output_dir, config_.snapshot_base,
+                                      static_cast<int>(state_.next_snapshot), config_.files_per_snapshot);
+    log::info(format("snapshot %03lld written at t = %.10g: %s", static_cast<long long>(state_.next_snapshot), t_out,
+                     path.c_str()));
+    ++state_.next_snapshot;
+  }
+}
+
+void Simulation::write_statistics() {
+  const double now = timeline_.time(state_.ti_current);
+  auto mass = store_.get<double>(store_.core().mass);
+  auto u = store_.get<double>(store_.core().internal_energy);
+  std::vector<Vec3> vel = predicted_velocities(now);
+  // e_kin, e_therm, e_pot, px, py, pz
+  double sums[6] = {0, 0, 0, 0, 0, 0};
+  for (std::size_t i = 0; i < store_.size(); ++i) {
+    sums[0] += 0.5 * mass[i] * norm2(vel[i]);
+    sums[3] += mass[i] * vel[i].x;
+    sums[4] += mass[i] * vel[i].y;
+    sums[5] += mass[i] * vel[i].z;
+  }
+  for (std::size_t i = 0; i < store_.gas_count(); ++i) sums[1] += mass[i] * u[i];
+  comm_.sum_in_place(std::span<double>(sums, 6));
+  if (comm_.is_root()) {
+    const fs::path path = fs::path(config_.output_dir) / "energy.csv";
+    std::FILE* f = std::fopen(path.c_str(), "a");
+    if (!f) throw InputError("cannot append to " + path.string());
+    std::fprintf(f, "%.17g,%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", now,
+                 static_cast<long long>(state_.step), sums[0], sums[1], sums[2], sums[0] + sums[1] + sums[2],
+                 sums[3], sums[4], sums[5]);
+    state_.energy_csv_bytes = static_cast<std::uint64_t>(std::ftell(f));
+    std::fclose(f);
+  }
+  state_.energy_csv_bytes = comm_.broadcast<unsigned long long>(state_.energy_csv_bytes);
+  while (state_.next_statistics_time <= now) state_.next_statistics_time += config_.statistics_interval;
+}
+
+void Simulation::write_timings(double step_dt, std::uint64_t active_global, double wall) {
+  // Phase times are the maximum over ranks: the slowest rank sets the step's pace.
+  std::vector<double> seconds = timers_.step_seconds();
+  comm_.max_in_place(std::span<double>(seconds));
+  if (comm_.is_root()) {
+    const fs::path path = fs::path(config_.output_dir) / "timings.csv";
+    std::FILE* f = std::fopen(path.c_str(), "a");
+    if (!f) throw InputError("cannot append to " + path.string());
+    std::fprintf(f, "%lld,%.17g,%.17g,%llu,%.6f", static_cast<long long>(state_.step),
+                 timeline_.time(state_.ti_current), step_dt, static_cast<unsigned long long>(active_global), wall);
+    for (double s : seconds) std::fprintf(f, ",%.6f", s);
+    std::fputs("\n", f);
+    state_.timings_csv_bytes = static_cast<std::uint64_t>(std::ftell(f));
+    std::fclose(f);
+  }
+  state_.timings_csv_bytes = comm_.broadcast<unsigned long long>(state_.timings_csv_bytes);
+}
+
+bool Simulation::stop_requested() {
+  int stop_file = 0;
+  if (comm_.is_root()) {
+    const fs::path path = fs::path(config_.output_dir) / "stop";
+    if (fs::exists(path)) {
+      stop_file = 1;
+      fs::remove(path);
+    }
+  }
+  bool stop = comm_.any(stop_signal_received != 0 || stop_file != 0);
+  if (stop) log::info("stop requested (signal or 'stop' file)");
+  return stop;
+}
+
+// ---------------------------------------------------------------- the loop
+
+int Simulation::run(bool from_restart) {
+  wall_start_ = wall_last_restart_ = PhaseTimers::now();
+  if (comm_.is_root()) fs::create_directories(config_.output_dir);
+  comm_.barrier();
+  std::string effects;
+  for (const auto& e : config_.physics) effects += " " + e;
+  log::info(format("virial %s on %d rank(s); active effects:%s", VIRIAL_VERSION, comm_.size(),
+                   effects.empty() ? " none (free streaming)" : effects.c_str()));
+  if (!params_.ignored_keys().empty()) {
+    std::string keys;
+    for (const auto& k : params_.ignored_keys()) keys += " " + k;
+    log::info("ignored keys (no meaning here or their effect is off):" + keys);
+  }
+  log::info(config_.box.periodic
+                ? format("boundaries: periodic, box %g x %g x %g", config_.box.size.x, config_.box.size.y, config_.box.size.z)
+                : std::string("boundaries: open"));
+
+  if (from_restart) {
+    start_from_restart();
+    open_tables(true);
+  } else {
+    start_fresh();
+    open_tables(false);
+    write_statistics();
+  }
+  log::info(format("%llu particles; %zu snapshot times from %g to %g", static_cast<unsigned long long>(total_particles_),
+                   snapshot_times_.size(), snapshot_times_.front(), snapshot_times_.back()));
+
+  while (state_.ti_current < kTimeBase) {
+    const double wall_step_start = PhaseTimers::now();
+    timers_.reset_step();
+    const Ticks ti_next = next_sync_point();
+    const double t_next = timeline_.time(ti_next);
+    write_snapshots_before(t_next, false);
+    const double step_dt = t_next - timeline_.time(state_.ti_current);
+    drift_to(ti_next);
+
+    std::uint64_t active_count = comm_.sum<std::uint64_t>(active_particles().size());
+    state_.work_since_decomposition += active_count;
+    if (state_.work_since_decomposition * 10 >= total_particles_) {
+      ScopedPhase timing(timers_, phase_domain_);
+      domain_.decompose(store_);
+      state_.work_since_decomposition = 0;
+    }
+    const std::vector<std::size_t> active = active_particles();
+    compute_forces(active);
+    kick_and_new_steps(active, false);
+    ++state_.step;
+    if (timeline_.time(state_.ti_current) >= state_.next_statistics_time || state_.ti_current == kTimeBase) {
+      ScopedPhase timing(timers_, phase_io_);
+      write_statistics();
+    }
+    if (state_.ti_current == kTimeBase) write_snapshots_before(config_.time_max, true);
+
+    const double now = PhaseTimers::now();
+    const double wall = now - wall_step_start;
+    write_timings(step_dt, active_count, wall);
+    const double t = timeline_.time(state_.ti_current);
+    const double eta = (now - wall_start_) / std::max(t - config_.time_begin, 1e-300) * (config_.time_max - t);
+    log::info(format("step %lld  t = %.8g  dt = %.4g  active %llu  wall %.3f s  to TimeMax %s",
+                     static_cast<long long>(state_.step), t, step_dt, static_cast<unsigned long long>(active_count),
+                     wall, duration_text(eta).c_str()));
+    if (state_.ti_current == kTimeBase) break;
+
+    double elapsed = comm_.broadcast(now - wall_start_);
+    bool over_time = config_.time_limit_s > 0 && elapsed > 0.9 * config_.time_limit_s;
+    if (stop_requested() || over_time) {
+      if (over_time) log::info("TimeLimitCPU nearly reached");
+      write_restart();
+      log::info("stopped; continue with RESTARTFLAG 1");
+      return 0;
+    }
+    if (comm_.broadcast(now - wall_last_restart_) > config_.restart_interval_s) write_restart();
+  }
+  log::info(format("done: t = %.10g after %lld steps, %s", config_.time_max, static_cast<long long>(state_.step),
+                   duration_text(PhaseTimers::now() - wall_start_).c_str()));
+  return 0;
+}
+
+}  // namespace virial

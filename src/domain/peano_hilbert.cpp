@@ -1,0 +1,82 @@
+#include "virial/domain/peano_hilbert.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace virial {
+namespace {
+
+// Skilling's transform between axes and the "transposed" Hilbert index, in place.
+void axes_to_transpose(std::uint32_t x[3]) {
+  const std::uint32_t top = 1u << (kHilbertBits - 1);
+  for (std::uint32_t q = top; q > 1; q >>= 1) {  // inverse undo
+    std::uint32_t p = q - 1;
+    for (int i = 0; i < 3; ++i) {
+      if (x[i] & q) {
+        x[0] ^= p;
+      } else {
+        std::uint32_t t = (x[0] ^ x[i]) & p;
+        x[0] ^= t;
+        x[i] ^= t;
+      }
+    }
+  }
+  for (int i = 1; i < 3; ++i) x[i] ^= x[i - 1];  // Gray encode
+  std::uint32_t t = 0;
+  for (std::uint32_t q = top; q > 1; q >>= 1)
+    if (x[2] & q) t ^= q - 1;
+  for (int i = 0; i < 3; ++i) x[i] ^= t;
+}
+
+void transpose_to_axes(std::uint32_t x[3]) {
+  const std::uint32_t n = 2u << (kHilbertBits - 1);
+  std::uint32_t t = x[2] >> 1;  // Gray decode
+  for (int i = 2; i > 0; --i) x[i] ^= x[i - 1];
+  x[0] ^= t;
+  for (std::uint32_t q = 2; q != n; q <<= 1) {  // undo excess work
+    std::uint32_t p = q - 1;
+    for (int i = 2; i >= 0; --i) {
+      if (x[i] & q) {
+        x[0] ^= p;
+      } else {
+        std::uint32_t s = (x[0] ^ x[i]) & p;
+        x[0] ^= s;
+        x[i] ^= s;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::uint64_t hilbert_key(std::uint32_t ix, std::uint32_t iy, std::uint32_t iz) {
+  std::uint32_t x[3] = {ix, iy, iz};
+  axes_to_transpose(x);
+  // Interleave: bit b of the key triple comes from bit b of x[0], x[1], x[2].
+  std::uint64_t key = 0;
+  for (int b = kHilbertBits - 1; b >= 0; --b)
+    for (int i = 0; i < 3; ++i) key = (key << 1) | ((x[i] >> b) & 1u);
+  return key;
+}
+
+std::array<std::uint32_t, 3> hilbert_cell(std::uint64_t key) {
+  std::uint32_t x[3] = {0, 0, 0};
+  int bit = 3 * kHilbertBits - 1;
+  for (int b = kHilbertBits - 1; b >= 0; --b)
+    for (int i = 0; i < 3; ++i, --bit) x[i] |= static_cast<std::uint32_t>((key >> bit) & 1u) << b;
+  transpose_to_axes(x);
+  return {x[0], x[1], x[2]};
+}
+
+std::uint64_t HilbertMapping::key(const Vec3& p) const {
+  std::uint32_t cell[3];
+  const double scale = kHilbertCells / side;
+  for (int k = 0; k < 3; ++k) {
+    double c = std::floor((p[k] - origin[k]) * scale);
+    c = std::clamp(c, 0.0, static_cast<double>(kHilbertCells - 1));
+    cell[k] = static_cast<std::uint32_t>(c);
+  }
+  return hilbert_key(cell[0], cell[1], cell[2]);
+}
+
+}  // namespace virial
