@@ -35,8 +35,9 @@ int check_command(const virial::Communicator& comm, const std::string& path) {
   ParameterSet params = parse_parameter_file(path, schema);
   RunConfig config = make_run_config(params);
   params.raise_if_problems();
+  // Reads the ICs in full: the values (NaN, negative masses, duplicate IDs) are checked too.
   ParticleStore store;
-  InitialConditionsInfo info = inspect_initial_conditions(config.init_cond_file, store);
+  InitialConditionsInfo info = read_initial_conditions(config.init_cond_file, comm, store, config.box);
   if (comm.is_root()) {
     std::printf("%s: parameters OK\n", path.c_str());
     std::printf("%s: %zu file(s), %llu particles (types:", config.init_cond_file.c_str(), info.files.size(),

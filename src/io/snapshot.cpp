@@ -158,7 +158,6 @@ std::string write_snapshot(const Communicator& comm, const ParticleStore& store,
                    local[t] > 0 ? static_cast<const void*>(buffer.data()) : nullptr) < 0)
         throw InputError(file_path + ": writing PartType" + std::to_string(t) + "/" + field.name + " failed");
       if (first_dataset && comm.is_root() && kill_requested(number)) {
-        H5Fflush(file, H5F_SCOPE_GLOBAL);
         std::raise(SIGKILL);
       }
       first_dataset = false;

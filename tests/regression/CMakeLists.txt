@@ -1,1 +1,15 @@
-# regression tests: see add_regression below
+# Regression cases: Python scripts that run the virial binary under mpirun on small
+# problems and check what it wrote (tests/regression/harness.py).
+set(VIRIAL_PYTHON "${PROJECT_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "Python with numpy and h5py")
+
+function(add_regression name)
+  add_test(NAME ${name}
+           COMMAND ${VIRIAL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.py $<TARGET_FILE:virial>)
+  set_tests_properties(${name} PROPERTIES PROCESSORS 2 TIMEOUT 900
+                       ENVIRONMENT "VIRIAL_BIN=$<TARGET_FILE:virial>")
+endfunction()
+
+add_regression(test_free_streaming)
+add_regression(test_restart)
+add_regression(test_crash_safety)
+add_regression(test_bad_input)

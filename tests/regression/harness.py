@@ -1,0 +1,95 @@
+"""Shared helpers for the regression cases: run virial (under mpirun), write parameter
+files, read what a run wrote. Each case is a script that exits non-zero on failure;
+ctest runs it with the path of the virial binary as its first argument."""
+import os
+import shutil
+import subprocess
+import tempfile
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "scripts"))
+
+import numpy as np  # noqa: E402
+import h5py  # noqa: E402
+from virial_analysis import read_snapshot, read_energy, read_timings  # noqa: E402,F401
+
+VIRIAL = str(Path(os.environ.get("VIRIAL_BIN") or (sys.argv[1] if len(sys.argv) > 1 else REPO / "build" / "virial")).resolve())
+
+
+def mpirun_prefix(ranks):
+    cmd = ["mpirun", "-np", str(ranks), "--oversubscribe"]
+    if os.geteuid() == 0:
+        cmd.insert(1, "--allow-run-as-root")
+    return cmd
+
+
+def run(args, ranks=None, cwd=None, env=None, timeout=600, check=True):
+    """Runs virial with args (under mpirun with `ranks` ranks when given); returns the
+    CompletedProcess with text stdout/stderr."""
+    cmd = (mpirun_prefix(ranks) if ranks else []) + [VIRIAL] + [str(a) for a in args]
+    full_env = dict(os.environ)
+    full_env.update(env or {})
+    proc = subprocess.run(cmd, cwd=cwd, env=full_env, capture_output=True, text=True, timeout=timeout)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} exited {proc.returncode}\nstdout:\n{proc.stdout}\nstderr:\n{proc.stderr}")
+    return proc
+
+
+def write_params(path, values):
+    """values: dict key -> value (lists are joined by spaces); written in GADGET format."""
+    lines = []
+    for key, value in values.items():
+        if isinstance(value, (list, tuple)):
+            value = " ".join(str(v) for v in value)
+        lines.append(f"{key:28s} {value}")
+    Path(path).write_text("\n".join(lines) + "\n")
+    return path
+
+
+def make_cloud(path, n=5000, seed=1, box=1.0, sigma=0.3, gas_fraction=0.5):
+    run(["ics", "cloud", "--n", n, "--seed", seed, "--box", box, "--sigma", sigma,
+         "--gas-fraction", gas_fraction, "-o", path])
+    return path
+
+
+def free_streaming_params(ic, out, **overrides):
+    values = {
+        "InitCondFile": ic, "OutputDir": out, "TimeBegin": 0.0, "TimeMax": 1.0, "BoxSize": 1.0,
+        "MaxSizeTimestep": 0.05, "TimeBetSnapshot": 0.25, "Physics": "",
+    }
+    values.update(overrides)
+    return values
+
+
+def by_id(snapshot):
+    """{type: {field: array}} with every array sorted by ParticleIDs."""
+    out = {}
+    for t, fields in snapshot.parts.items():
+        order = np.argsort(fields["ParticleIDs"], kind="stable")
+        out[t] = {name: np.asarray(a)[order] for name, a in fields.items()}
+    return out
+
+
+class Checks:
+    """Collects failed checks so that one run reports all of them; owns a scratch
+    folder that is removed when every check passed (kept for inspection otherwise)."""
+
+    def __init__(self, name):
+        self.name = name
+        self.failures = []
+        self.work = Path(tempfile.mkdtemp(prefix=f"virial_{name}_"))
+
+    def check(self, condition, message):
+        if not condition:
+            self.failures.append(message)
+            print(f"FAIL: {message}", flush=True)
+        return condition
+
+    def finish(self):
+        if self.failures:
+            print(f"{self.name}: {len(self.failures)} check(s) failed; files kept in {self.work}")
+            sys.exit(1)
+        shutil.rmtree(self.work, ignore_errors=True)
+        print(f"{self.name}: all checks passed")
