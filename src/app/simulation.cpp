@@ -47,6 +47,7 @@ Simulation::Simulation(const Communicator& comm, ParameterSet params)
   phase_integrate_ = timers_.declare("integrate");
   phase_io_ = timers_.declare("io");
   snapshot_times_ = snapshot_times(params_);
+  if (config_.has("hydro")) hydro_ = std::make_unique<Hydro>(HydroSettings::from_parameters(params_), comm_, config_.box, store_);
   if (config_.files_per_snapshot > comm_.size())
     throw ConfigError(format("%s: NumFilesPerSnapshot %d is more than the %d ranks; use at most one file per rank",
                              params_.file().c_str(), config_.files_per_snapshot, comm_.size()));
@@ -63,6 +64,17 @@ void Simulation::start_fresh() {
   }
   state_ = State{};
   state_.next_statistics_time = config_.time_begin;
+  // No particle has a step yet: the limiter must not see bin 0 as a neighbour's step.
+  for (auto& bin : store_.get<std::int32_t>(store_.core().time_bin)) bin = kMaxTimeBin;
+  if (hydro_) {
+    double initial_energy = 0;  // InitGasTemp: u of neutral gas at that temperature
+    if (params_.real("InitGasTemp") > 0) {
+      const double mu = 4.0 / (1.0 + 3.0 * params_.real("HydrogenMassFraction"));
+      initial_energy = constants::boltzmann_cgs * params_.real("InitGasTemp") /
+                       (mu * constants::proton_mass_cgs * (hydro_->settings().gamma - 1)) / units_.energy_per_mass_cgs();
+    }
+    hydro_->start(store_, domain_.mapping(), timeline_, state_.ti_current, initial_energy);
+  }
   std::vector<std::size_t> all(store_.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   compute_forces(all);
@@ -114,38 +126,47 @@ void Simulation::open_tables(bool from_restart) {
 
 // ---------------------------------------------------------------- integration
 
-double Simulation::step_length(std::size_t) const {
-  // No force criterion is active yet: every particle takes the largest step.
-  return config_.max_step;
+double Simulation::step_length(std::size_t i) const {
+  double step = config_.max_step;
+  if (hydro_ && i < store_.gas_count()) step = std::min(step, hydro_->courant_step(store_, i));
+  return step;
 }
 
 double Simulation::mid_step_time(std::size_t i) const {
-  auto bins = store_.get<std::int32_t>(store_.core().time_bin);
-  auto begins = store_.get<std::int64_t>(store_.core().step_begin);
-  return timeline_.time(begins[i]) + 0.5 * timeline_.step_time(bins[i]);
+  return timeline_.time(store_.get<std::int64_t>(store_.core().velocity_ticks)[i]);
 }
 
 Ticks Simulation::next_sync_point() const {
-  auto bins = store_.get<std::int32_t>(store_.core().time_bin);
-  auto begins = store_.get<std::int64_t>(store_.core().step_begin);
   Ticks next = kTimeBase;
-  for (std::size_t i = 0; i < store_.size(); ++i) next = std::min(next, begins[i] + Timeline::step_ticks(bins[i]));
+  for (Ticks end : store_.get<std::int64_t>(store_.core().step_end)) next = std::min(next, end);
   return comm_.min<long long>(next);
 }
 
 std::vector<std::size_t> Simulation::active_particles() const {
-  auto bins = store_.get<std::int32_t>(store_.core().time_bin);
-  auto begins = store_.get<std::int64_t>(store_.core().step_begin);
+  auto ends = store_.get<std::int64_t>(store_.core().step_end);
   std::vector<std::size_t> active;
   for (std::size_t i = 0; i < store_.size(); ++i)
-    if (begins[i] + Timeline::step_ticks(bins[i]) == state_.ti_current) active.push_back(i);
+    if (ends[i] == state_.ti_current) active.push_back(i);
   return active;
+}
+
+std::span<const std::size_t> Simulation::gas_part(const std::vector<std::size_t>& active, std::size_t gas_count) {
+  // Active lists are in store order, so the gas (indices below gas_count) comes first.
+  auto end = std::lower_bound(active.begin(), active.end(), gas_count);
+  return {active.data(), static_cast<std::size_t>(end - active.begin())};
 }
 
 void Simulation::compute_forces(const std::vector<std::size_t>& active) {
   // The effects of Physics add their accelerations here (gravity, hydro, modules).
   auto acc = store_.get<Vec3>(store_.core().acceleration);
   for (std::size_t i : active) acc[i] = {0, 0, 0};
+  if (hydro_) {
+    double density_seconds = 0, force_seconds = 0;
+    hydro_->compute(store_, gas_part(active, store_.gas_count()), domain_.mapping(), timeline_, state_.ti_current,
+                    &density_seconds, &force_seconds);
+    timers_.add(phase_density_, density_seconds);
+    timers_.add(phase_force_, force_seconds);
+  }
 }
 
 void Simulation::kick_and_new_steps(const std::vector<std::size_t>& active, bool first_step) {
@@ -153,24 +174,41 @@ void Simulation::kick_and_new_steps(const std::vector<std::size_t>& active, bool
   auto vel = store_.get<Vec3>(store_.core().velocity);
   auto acc = store_.get<Vec3>(store_.core().acceleration);
   auto bins = store_.get<std::int32_t>(store_.core().time_bin);
-  auto begins = store_.get<std::int64_t>(store_.core().step_begin);
+  auto ends = store_.get<std::int64_t>(store_.core().step_end);
+  auto vticks = store_.get<std::int64_t>(store_.core().velocity_ticks);
   auto ids = store_.get<std::uint64_t>(store_.core().id);
-  const double now = timeline_.time(state_.ti_current);
+  const Ticks now_ticks = state_.ti_current;
+  const double now = timeline_.time(now_ticks);
+  const std::size_t gas = store_.gas_count();
   std::string problem;
   for (std::size_t i : active) {
-    if (!first_step) vel[i] += acc[i] * timeline_.kick_factor(mid_step_time(i), now);  // second half-kick
+    if (!first_step) {  // second half-kick: from the middle of the old step to now
+      const double factor = timeline_.kick_factor(mid_step_time(i), now);
+      vel[i] += acc[i] * factor;
+      if (hydro_ && i < gas) hydro_->kick(store_, i, factor);
+    }
+    if (now_ticks == kTimeBase) {  // the run ends here: velocities stay synchronised at TimeMax
+      vticks[i] = now_ticks;
+      continue;
+    }
     double wanted = std::min(step_length(i), config_.max_step);
-    int bin = timeline_.bin_for_step(wanted, state_.ti_current);
-    if (bin < 0 || wanted < config_.min_step) {
-      problem = format("particle ID %llu wants a step of %g, below MinSizeTimestep %g or one tick of the timeline",
-                       static_cast<unsigned long long>(ids[i]), wanted, config_.min_step);
+    int bin = timeline_.bin_for_step(wanted, now_ticks);
+    if (hydro_ && i < gas) bin = std::min(bin, hydro_->max_bin(i));
+    // Bin 0 has no mid-step tick; it would be 2^-60 of the run anyway.
+    if (bin < 1 || wanted < config_.min_step) {
+      problem = format("particle ID %llu wants a step of %g (bin %d), below MinSizeTimestep %g or the timeline's resolution",
+                       static_cast<unsigned long long>(ids[i]), wanted, bin, config_.min_step);
       break;
     }
     bins[i] = bin;
-    begins[i] = state_.ti_current;
-    vel[i] += acc[i] * timeline_.kick_factor(now, mid_step_time(i));  // first half-kick
+    ends[i] = now_ticks + Timeline::step_ticks(bin);
+    vticks[i] = now_ticks + Timeline::step_ticks(bin - 1);
+    const double factor = timeline_.kick_factor(now, mid_step_time(i));  // first half-kick
+    vel[i] += acc[i] * factor;
+    if (hydro_ && i < gas) hydro_->kick(store_, i, factor);
   }
   if (std::string first = comm_.first_nonempty(problem); !first.empty()) throw NumericalError(first);
+  if (hydro_) hydro_->wake_neighbours(store_, now_ticks);
 }
 
 void Simulation::drift_to(Ticks ti_next) {
@@ -179,6 +217,7 @@ void Simulation::drift_to(Ticks ti_next) {
   auto vel = store_.get<Vec3>(store_.core().velocity);
   const double factor = timeline_.drift_factor(timeline_.time(state_.ti_current), timeline_.time(ti_next));
   for (std::size_t i = 0; i < store_.size(); ++i) pos[i] = config_.box.wrap(pos[i] + vel[i] * factor);
+  if (hydro_) hydro_->drift(store_, timeline_.time(ti_next) - timeline_.time(state_.ti_current));
   state_.ti_current = ti_next;
 }
 
@@ -211,6 +250,11 @@ void Simulation::write_snapshots_before(double time_limit, bool inclusive) {
     content.parameters = &params_;
     content.overrides[store_.core().position] = std::as_bytes(std::span<const Vec3>(drifted));
     content.overrides[store_.core().velocity] = std::as_bytes(std::span<const Vec3>(velocities));
+    std::vector<double> entropy;
+    if (hydro_) {
+      hydro_->prepare_output(store_, timeline_, t_out, entropy);
+      content.overrides[hydro_->fields().entropy] = std::as_bytes(std::span<const double>(entropy));
+    }
     std::string path = write_snapshot(comm_, store_, content, config_.output_dir, config_.snapshot_base,
                                       static_cast<int>(state_.next_snapshot), config_.files_per_snapshot);
     log::info(format("snapshot %03lld written at t = %.10g: %s", static_cast<long long>(state_.next_snapshot), t_out,
@@ -232,7 +276,9 @@ void Simulation::write_statistics() {
     sums[4] += mass[i] * vel[i].y;
     sums[5] += mass[i] * vel[i].z;
   }
-  for (std::size_t i = 0; i < store_.gas_count(); ++i) sums[1] += mass[i] * u[i];
+  if (hydro_) sums[1] = hydro_->thermal_energy(store_, timeline_, now);
+  else
+    for (std::size_t i = 0; i < store_.gas_count(); ++i) sums[1] += mass[i] * u[i];
   comm_.sum_in_place(std::span<double>(sums, 6));
   if (comm_.is_root()) {
     const fs::path path = fs::path(config_.output_dir) / "energy.csv";

@@ -200,6 +200,8 @@ void declare_hydro(ParameterSchema& schema) {
   schema.add(Key("InitGasTemp", KeyType::Real, hydro).by_default("0").at_least(0).unit("K")
                  .doc("when > 0: every gas particle starts at this temperature (neutral gas), "
                       "replacing the ICs' u"));
+  schema.add(Key("HydrogenMassFraction", KeyType::Real, hydro).by_default("0.76").in(0, 1)
+                 .doc("X of the gas: the mean molecular weight of neutral gas is 4 / (1 + 3 X)"));
 }
 
 void declare_ignored(ParameterSchema& schema) {

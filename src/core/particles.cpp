@@ -31,8 +31,10 @@ ParticleStore::ParticleStore() {
   core_.type = add_field({"ParticleType", FieldType::Int32, all, state, "", "GADGET particle type 0..5"});
   core_.time_bin = add_field({"TimeBin", FieldType::Int32, all, state, "",
                               "log2 of the step in integer-timeline ticks"});
-  core_.step_begin = add_field({"StepBegin", FieldType::Int64, all, state, "ticks",
-                                "integer time at which the current step began"});
+  core_.step_end = add_field({"StepEnd", FieldType::Int64, all, state, "ticks",
+                              "integer time at which the current step ends (the particle is active then)"});
+  core_.velocity_ticks = add_field({"VelocityTicks", FieldType::Int64, all, state, "ticks",
+                                    "integer time the velocity (and entropy) is kicked to: mid-step"});
   core_.acceleration = add_field({"TotalAcceleration", FieldType::Vec3, all, state, "internal acceleration",
                                   "sum of all forces per unit mass at the last force computation"});
   core_.key = add_field({"PeanoHilbertKey", FieldType::UInt64, all, exchange, "", "domain key"});

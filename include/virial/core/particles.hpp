@@ -94,7 +94,7 @@ class ParticleStore {
 
   // The core fields every run has.
   struct CoreFields {
-    FieldId position, velocity, mass, id, type, time_bin, step_begin, acceleration, key, cost,
+    FieldId position, velocity, mass, id, type, time_bin, step_end, velocity_ticks, acceleration, key, cost,
         internal_energy;
   };
   const CoreFields& core() const { return core_; }

@@ -1,0 +1,98 @@
+// Entropy-conserving SPH with grad-h terms (Springel & Hernquist 2002; Springel 2005,
+// eqs. 5-11), in 1, 2 and 3 dimensions, periodic or open, on any number of ranks.
+//
+// Per step, for the active gas: ghosts of remote gas are imported; the density loop
+// iterates each smoothing length H (Newton-Raphson with bisection fallback) until the
+// weighted neighbour number 4/3 pi H^3 rho / m (d-dimensional analogue) is within
+// MaxNumNgbDeviation of DesNumNgb; ghosts are refreshed with the new H, density and
+// pressure; the force loop builds the pair list (every j with r < max(H_i, H_j)) and
+// evaluates the equation of motion with Monaghan's (1997) signal-velocity viscosity,
+// Balsara or Cullen & Dehnen (2010) switch, and the entropy rate from viscosity alone.
+// Pressure comes from the entropy function A = P / rho^gamma.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "virial/core/box.hpp"
+#include "virial/core/communicator.hpp"
+#include "virial/core/parameters.hpp"
+#include "virial/core/particles.hpp"
+#include "virial/core/units.hpp"
+#include "virial/domain/peano_hilbert.hpp"
+#include "virial/integrate/timeline.hpp"
+#include "virial/sph/kernels.hpp"
+
+namespace virial {
+
+enum class ViscositySwitch { None, Balsara, CullenDehnen };
+
+struct HydroSettings {
+  KernelType kernel = KernelType::Cubic;
+  int dimensions = 3;
+  double gamma = 5.0 / 3.0;
+  double neighbours = 48;           // DesNumNgb, weighted
+  double neighbour_deviation = 1;   // MaxNumNgbDeviation
+  double viscosity_alpha = 1;       // ArtBulkViscConst (alpha_max for Cullen-Dehnen)
+  double viscosity_alpha_min = 0.02;  // Cullen-Dehnen floor
+  ViscositySwitch viscosity_switch = ViscositySwitch::Balsara;
+  double courant = 0.15;
+  double min_energy = 0;            // MinEgySpec, internal energy per mass
+  bool limiter = true;              // Saitoh & Makino: neighbours' steps within a factor 4
+  static HydroSettings from_parameters(const ParameterSet& params);
+};
+
+class Hydro {
+ public:
+  Hydro(const HydroSettings& settings, const Communicator& comm, const Box& box, ParticleStore& store);
+  ~Hydro();
+  const HydroSettings& settings() const { return settings_; }
+
+  // At the start of a run: smoothing lengths (from the ICs or a guess), densities of all
+  // gas, and the entropy from the ICs' u (or InitGasTemp). Collective.
+  void start(ParticleStore& store, const HilbertMapping& mapping, const Timeline& timeline, Ticks now,
+             double initial_temperature_energy);
+
+  // Densities and forces for the active gas (indices into the store, all < gas_count):
+  // adds the hydrodynamic acceleration to TotalAcceleration and sets the entropy rate,
+  // the signal speed and the limiter's neighbour bins. Collective.
+  void compute(ParticleStore& store, std::span<const std::size_t> active_gas, const HilbertMapping& mapping,
+               const Timeline& timeline, Ticks now, double* density_seconds, double* force_seconds);
+
+  // The Courant step of gas particle i (internal time).
+  double courant_step(const ParticleStore& store, std::size_t i) const;
+  // The largest bin particle i may take: its neighbours' smallest bin + 2 (limiter).
+  int max_bin(std::size_t i) const;
+  // Wakes inactive gas whose neighbours (the particles of the last force loop) now take
+  // much smaller steps: their steps end early, at the first sync point the limiter
+  // allows (Saitoh & Makino 2009). Collective.
+  void wake_neighbours(ParticleStore& store, Ticks now);
+
+  // Entropy kick over [t0, t1] for gas particle i, alongside the velocity kick.
+  void kick(ParticleStore& store, std::size_t i, double dt) const;
+  // Drift of density and smoothing length of all gas by dt (rho *= exp(-div v dt)).
+  void drift(ParticleStore& store, double dt) const;
+  // Predicted entropy, internal energy and pressure at `time`, written into the output
+  // fields Entropy (via `entropy_out`), InternalEnergy and Pressure.
+  void prepare_output(ParticleStore& store, const Timeline& timeline, double time, std::vector<double>& entropy_out) const;
+  // Sum of m u at `time` over the local gas.
+  double thermal_energy(const ParticleStore& store, const Timeline& timeline, double time) const;
+
+  struct Fields {
+    FieldId smoothing_length, density, entropy, entropy_rate, pressure, grad_h, div_v, curl_v, signal_speed, alpha;
+  };
+  const Fields& fields() const { return fields_; }
+
+  struct Work;  // the per-step working set (src/sph/hydro.cpp)
+
+ private:
+  HydroSettings settings_;
+  const Communicator& comm_;
+  Box box_;
+  Kernel kernel_;
+  Fields fields_;
+  std::unique_ptr<Work> work_;
+};
+
+}  // namespace virial

@@ -1,0 +1,132 @@
+// One octree over a set of points, built from their Peano-Hilbert keys: the particles
+// of a node are a contiguous range of the key-sorted order, so a node is (first, count)
+// plus its bounding box. Gravity and the SPH neighbour search walk the same structure
+// (DESIGN.md "src/tree/"). Distances honour periodic boundaries by nearest images.
+#pragma once
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "virial/core/box.hpp"
+#include "virial/core/vec3.hpp"
+#include "virial/domain/peano_hilbert.hpp"
+
+namespace virial {
+
+struct TreeNode {
+  Vec3 lo, hi;                 // bounding box of the node's particles
+  double max_support = 0;      // largest smoothing length inside (set_max_support)
+  std::uint32_t first = 0;     // the node's particles: order()[first, first + count)
+  std::uint32_t count = 0;
+  std::int32_t first_child = -1;  // children are nodes [first_child, first_child + child_count)
+  std::int32_t child_count = 0;
+  bool is_leaf() const { return child_count == 0; }
+};
+
+class Octree {
+ public:
+  // Builds the tree over `positions`; keys come from `mapping` (points outside its cube
+  // are clamped to the edge, which costs locality, not correctness). Leaves hold at most
+  // leaf_size particles unless they cannot be split further.
+  void build(std::span<const Vec3> positions, const HilbertMapping& mapping, const Box& box, int leaf_size = 8);
+
+  const std::vector<TreeNode>& nodes() const { return nodes_; }
+  const std::vector<std::uint32_t>& order() const { return order_; }  // particle indices, key order
+  std::size_t size() const { return order_.size(); }
+
+  // Records the largest support radius per node, for searches that need r < max(H_i, H_j).
+  void set_max_support(std::span<const double> support);
+
+  // Calls visit(j, separation, r2) for every particle j with |x_j - centre| < radius;
+  // separation = x_centre - x_j (nearest image).
+  template <class Visit>
+  void for_each_within(const Vec3& centre, double radius, Visit&& visit) const;
+
+  // Calls visit(j, separation, r2) for every j with r < max(radius, support[j]), the
+  // neighbours a symmetric SPH force needs. Needs set_max_support first.
+  template <class Visit>
+  void for_each_symmetric(const Vec3& centre, double radius, std::span<const double> support, Visit&& visit) const;
+
+  // Smallest distance squared from a point to a node's box (nearest image).
+  double distance2_to_node(const Vec3& p, const TreeNode& node) const;
+  // Smallest distance squared between two boxes (nearest image).
+  double distance2_between(const Vec3& lo_a, const Vec3& hi_a, const Vec3& lo_b, const Vec3& hi_b) const;
+  const Box& box() const { return box_; }
+  // Position of the particle at place q of order() (kept in key order for fast walks).
+  const Vec3& node_position(std::uint32_t q) const { return sorted_positions_[q]; }
+
+ private:
+  void build_node(int node, const std::vector<std::uint64_t>& keys, int level);
+  std::vector<TreeNode> nodes_;
+  std::vector<std::uint32_t> order_;
+  std::vector<Vec3> sorted_positions_;  // positions in key order, for cache-friendly walks
+  Box box_;
+  int leaf_size_ = 8;
+};
+
+// ---------------------------------------------------------------- inline walks
+
+inline double Octree::distance2_to_node(const Vec3& p, const TreeNode& node) const {
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    double centre = 0.5 * (node.lo[k] + node.hi[k]), half = 0.5 * (node.hi[k] - node.lo[k]);
+    double d = p[k] - centre;
+    if (box_.periodic && k < box_.dimensions) {
+      double l = box_.size[k];
+      if (d > 0.5 * l) d -= l;
+      else if (d < -0.5 * l) d += l;
+    }
+    double excess = (d < 0 ? -d : d) - half;
+    if (excess > 0) d2 += excess * excess;
+  }
+  return d2;
+}
+
+template <class Visit>
+void Octree::for_each_within(const Vec3& centre, double radius, Visit&& visit) const {
+  if (nodes_.empty()) return;
+  const double r2_max = radius * radius;
+  std::int32_t stack[256];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const TreeNode& node = nodes_[stack[--top]];
+    if (distance2_to_node(centre, node) >= r2_max) continue;
+    if (node.is_leaf()) {
+      for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
+        Vec3 d = box_.nearest_image(centre - sorted_positions_[k]);
+        double r2 = norm2(d);
+        if (r2 < r2_max) visit(order_[k], d, r2);
+      }
+    } else {
+      for (int c = 0; c < node.child_count; ++c) stack[top++] = node.first_child + c;
+    }
+  }
+}
+
+template <class Visit>
+void Octree::for_each_symmetric(const Vec3& centre, double radius, std::span<const double> support,
+                                Visit&& visit) const {
+  if (nodes_.empty()) return;
+  std::int32_t stack[256];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const TreeNode& node = nodes_[stack[--top]];
+    const double reach = radius > node.max_support ? radius : node.max_support;
+    if (distance2_to_node(centre, node) >= reach * reach) continue;
+    if (node.is_leaf()) {
+      for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
+        const std::uint32_t j = order_[k];
+        Vec3 d = box_.nearest_image(centre - sorted_positions_[k]);
+        double r2 = norm2(d);
+        double h = radius > support[j] ? radius : support[j];
+        if (r2 < h * h) visit(j, d, r2);
+      }
+    } else {
+      for (int c = 0; c < node.child_count; ++c) stack[top++] = node.first_child + c;
+    }
+  }
+}
+
+}  // namespace virial

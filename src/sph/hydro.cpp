@@ -1,0 +1,551 @@
+#include "virial/sph/hydro.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "pair_physics.hpp"
+#include "virial/core/errors.hpp"
+#include "virial/core/log.hpp"
+#include "virial/core/timers.hpp"
+#include "virial/domain/ghosts.hpp"
+#include "virial/tree/octree.hpp"
+
+namespace virial {
+
+HydroSettings HydroSettings::from_parameters(const ParameterSet& params) {
+  HydroSettings s;
+  s.kernel = kernel_from_name(params.text("SphKernel"));
+  s.dimensions = static_cast<int>(params.integer("NumDimensions"));
+  s.gamma = params.real("AdiabaticIndex");
+  s.neighbours = params.real_or("DesNumNgb", default_neighbour_number(s.kernel, s.dimensions));
+  s.neighbour_deviation = params.real("MaxNumNgbDeviation");
+  s.viscosity_alpha = params.real("ArtBulkViscConst");
+  const std::string sw = params.text("ArtViscSwitch");
+  s.viscosity_switch = sw == "none" ? ViscositySwitch::None
+                       : sw == "balsara" ? ViscositySwitch::Balsara
+                                         : ViscositySwitch::CullenDehnen;
+  s.courant = params.real("CourantFac");
+  s.min_energy = params.real("MinEgySpec");
+  return s;
+}
+
+namespace {
+
+// A gas particle as a ghost on another rank: what density and force read of it.
+struct GhostRecord {
+  sph::ForceState state;
+  std::int32_t bin;
+  std::uint32_t index;  // on its owner
+};
+
+constexpr double kReachMargin = 1.3;  // ghosts cover kernels up to this factor beyond the current H
+
+}  // namespace
+
+struct Hydro::Work {
+  // The gas a step sees: local gas [0, local) then ghosts.
+  std::size_t local = 0;
+  std::vector<sph::ForceState> state;
+  std::vector<double> support;
+  std::vector<Vec3> positions;
+  std::vector<int> bin;
+  std::vector<int> ghost_owner;            // per ghost: owner rank
+  std::vector<std::uint32_t> ghost_index;  // per ghost: index on the owner
+  Octree local_tree, tree;
+  std::vector<int> region_of;              // local gas -> ghost region
+  std::vector<GhostRegion> regions;
+  std::vector<int> min_neighbour_bin;      // local gas
+  // The pair list of the last force loop: neighbours of active particle k are
+  // pair_neighbours[pair_offsets[k] .. pair_offsets[k+1]).
+  std::vector<std::size_t> pair_particles;
+  std::vector<std::uint32_t> pair_offsets, pair_neighbours;
+};
+
+Hydro::Hydro(const HydroSettings& settings, const Communicator& comm, const Box& box, ParticleStore& store)
+    : settings_(settings), comm_(comm), box_(box), kernel_(settings.kernel, settings.dimensions),
+      work_(std::make_unique<Work>()) {
+  using namespace field_flags;
+  const auto gas = FieldScope::Gas;
+  fields_.smoothing_length = store.add_field({"SmoothingLength", FieldType::Float64, gas,
+                                              state | snapshot | from_ics, "internal length",
+                                              "kernel support radius H"});
+  fields_.density = store.add_field({"Density", FieldType::Float64, gas, state | snapshot, "internal density", "rho"});
+  fields_.entropy = store.add_field({"Entropy", FieldType::Float64, gas, state | snapshot, "internal",
+                                     "entropy function A = P / rho^gamma"});
+  fields_.entropy_rate = store.add_field({"EntropyRate", FieldType::Float64, gas, state, "", "dA/dt"});
+  fields_.pressure = store.add_field({"Pressure", FieldType::Float64, gas, snapshot, "internal pressure", "P"});
+  fields_.grad_h = store.add_field({"GradHFactor", FieldType::Float64, gas, state, "", "f_i of the grad-h terms"});
+  fields_.div_v = store.add_field({"VelocityDivergence", FieldType::Float64, gas, state, "1/internal time", ""});
+  fields_.curl_v = store.add_field({"VelocityCurl", FieldType::Float64, gas, state, "1/internal time", "|curl v|"});
+  fields_.signal_speed = store.add_field({"MaxSignalVelocity", FieldType::Float64, gas, state, "internal velocity", ""});
+  fields_.alpha = store.add_field({"ViscosityAlpha", FieldType::Float64, gas, state, "", "viscosity coefficient"});
+}
+
+Hydro::~Hydro() = default;
+
+namespace {
+
+double predicted_entropy(const ParticleStore& store, const Hydro::Fields& f, const Timeline& timeline, std::size_t i,
+                         double time) {
+  auto a = store.get<double>(f.entropy);
+  auto rate = store.get<double>(f.entropy_rate);
+  auto ticks = store.get<std::int64_t>(store.core().velocity_ticks);
+  return a[i] + rate[i] * (time - timeline.time(ticks[i]));
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- the working set
+
+namespace {
+
+void fill_local_state(const ParticleStore& store, const Hydro::Fields& f, const HydroSettings& s,
+                      const Timeline& timeline, double now, Hydro::Work& w);
+
+}  // namespace
+
+static void import_ghosts(const Communicator& comm, const Box& box, const HilbertMapping& mapping, Hydro::Work& w,
+                          std::span<const double> reach) {
+  // Local tree, regions, destinations; then the combined set and its tree.
+  w.local_tree.build(std::span<const Vec3>(w.positions.data(), w.local), mapping, box);
+  w.local_tree.set_max_support(std::span<const double>(w.support.data(), w.local));
+  w.regions = covering_regions(w.local_tree, reach, w.region_of);
+  w.state.resize(w.local);
+  w.support.resize(w.local);
+  w.positions.resize(w.local);
+  w.bin.resize(w.local);
+  w.ghost_owner.clear();
+  w.ghost_index.clear();
+  if (comm.size() > 1) {
+    auto destinations = ghost_destinations(comm, w.local_tree, std::span<const double>(w.support.data(), w.local),
+                                           w.regions);
+    std::vector<int> source;
+    auto bytes = send_ghost_records(
+        comm, destinations, sizeof(GhostRecord),
+        [&](std::uint32_t i, std::byte* out) {
+          GhostRecord rec{w.state[i], w.bin[i], i};
+          std::memcpy(out, &rec, sizeof rec);
+        },
+        &source);
+    const std::size_t ghosts = bytes.size() / sizeof(GhostRecord);
+    for (std::size_t g = 0; g < ghosts; ++g) {
+      GhostRecord rec;
+      std::memcpy(&rec, bytes.data() + g * sizeof(GhostRecord), sizeof rec);
+      w.state.push_back(rec.state);
+      w.support.push_back(rec.state.support);
+      w.positions.push_back(rec.state.position);
+      w.bin.push_back(rec.bin);
+      w.ghost_owner.push_back(source[g]);
+      w.ghost_index.push_back(rec.index);
+    }
+  }
+  w.tree.build(w.positions, mapping, box);
+  w.tree.set_max_support(w.support);
+}
+
+namespace {
+
+void fill_local_state(const ParticleStore& store, const Hydro::Fields& f, const HydroSettings& s,
+                      const Timeline& timeline, double now, Hydro::Work& w) {
+  const std::size_t n = store.gas_count();
+  w.local = n;
+  w.state.resize(n);
+  w.support.resize(n);
+  w.positions.resize(n);
+  w.bin.resize(n);
+  auto pos = store.get<Vec3>(store.core().position);
+  auto vel = store.get<Vec3>(store.core().velocity);
+  auto acc = store.get<Vec3>(store.core().acceleration);
+  auto vticks = store.get<std::int64_t>(store.core().velocity_ticks);
+  auto mass = store.get<double>(store.core().mass);
+  auto bins = store.get<std::int32_t>(store.core().time_bin);
+  auto H = store.get<double>(f.smoothing_length);
+  auto rho = store.get<double>(f.density);
+  auto grad_h = store.get<double>(f.grad_h);
+  auto div_v = store.get<double>(f.div_v);
+  auto curl_v = store.get<double>(f.curl_v);
+  auto alpha = store.get<double>(f.alpha);
+  for (std::size_t i = 0; i < n; ++i) {
+    sph::ForceState& st = w.state[i];
+    const double t_vel = timeline.time(vticks[i]);
+    st.position = pos[i];
+    st.velocity = vel[i] + acc[i] * (now - t_vel);
+    st.mass = mass[i];
+    st.support = H[i];
+    st.density = rho[i];
+    st.pressure = rho[i] > 0 ? predicted_entropy(store, f, timeline, i, now) * std::pow(rho[i], s.gamma) : 0;
+    st.grad_h = grad_h[i];
+    st.sound_speed = rho[i] > 0 ? std::sqrt(s.gamma * st.pressure / rho[i]) : 0;
+    st.balsara = s.viscosity_switch == ViscositySwitch::Balsara
+                     ? sph::balsara_factor(div_v[i], curl_v[i], st.sound_speed, H[i])
+                     : 1.0;
+    st.alpha = s.viscosity_switch == ViscositySwitch::CullenDehnen ? alpha[i] : s.viscosity_alpha;
+    w.support[i] = H[i];
+    w.positions[i] = pos[i];
+    w.bin[i] = bins[i];
+  }
+}
+
+// A first smoothing length where the ICs give none: from the particles per volume of
+// the particle's tree leaf.
+void guess_smoothing_lengths(std::span<double> H, const Octree& tree, double neighbours, int dims) {
+  for (const TreeNode& node : tree.nodes()) {
+    if (!node.is_leaf()) continue;
+    double volume = 1;
+    for (int k = 0; k < dims; ++k) volume *= std::max(node.hi[k] - node.lo[k], 1e-10);
+    const double spacing = std::pow(volume / node.count, 1.0 / dims);
+    const double guess = spacing * std::pow(neighbours / unit_ball_volume(dims), 1.0 / dims);
+    for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
+      double& h = H[tree.order()[k]];
+      if (!(h > 0)) h = guess;
+    }
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- density
+
+namespace {
+
+struct DensityResult {
+  double support, density, grad_h, div_v, curl_v;
+  bool converged;
+};
+
+// Iterates H_i until the weighted neighbour number matches (Newton-Raphson on the kernel
+// mass, bracketed; bisection when Newton leaves the bracket).
+DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel& kernel, const HydroSettings& s,
+                               std::vector<std::pair<std::uint32_t, double>>& candidates) {
+  const int d = s.dimensions;
+  const double ball = unit_ball_volume(d);
+  const double mass_i = w.state[i].mass;
+  const Vec3 centre = w.positions[i];
+  double H = w.support[i];
+  double lo = 0, hi = std::numeric_limits<double>::infinity();
+  double radius = 0;
+  DensityResult out{H, 0, 1, 0, 0, false};
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    if (H > radius) {  // collect candidates a little beyond H, so most iterations need no walk
+      radius = 1.25 * H;
+      candidates.clear();
+      w.tree.for_each_within(centre, radius, [&](std::uint32_t j, const Vec3&, double r2) {
+        candidates.emplace_back(j, std::sqrt(r2));
+      });
+    }
+    double rho = 0, drho_dH = 0;
+    for (const auto& [j, r] : candidates) {
+      if (r >= H) continue;
+      rho += w.state[j].mass * kernel.value(r, H);
+      drho_dH += w.state[j].mass * kernel.derivative_support(r, H);
+    }
+    const double volume = ball * std::pow(H, d);
+    const double n_eff = volume * rho / mass_i;
+    out.support = H;
+    out.density = rho;
+    if (std::abs(n_eff - s.neighbours) <= s.neighbour_deviation) {
+      out.converged = true;
+      out.grad_h = 1.0 / (1.0 + H / (d * rho) * drho_dH);
+      break;
+    }
+    if (n_eff < s.neighbours) lo = H;
+    else hi = H;
+    const double g = volume * rho - s.neighbours * mass_i;
+    const double dg = ball * (d * std::pow(H, d - 1) * rho + std::pow(H, d) * drho_dH);
+    double next = dg > 0 ? H - g / dg : -1;
+    if (!(next > lo && next < hi)) {
+      if (std::isfinite(hi)) next = lo > 0 ? 0.5 * (lo + hi) : 0.5 * hi;
+      else next = H * 1.5;
+    }
+    H = next;
+  }
+  if (!out.converged) return out;
+  // Velocity divergence and curl with the converged kernel (for the switches and drift).
+  const sph::ForceState& si = w.state[i];
+  double div = 0;
+  Vec3 curl{0, 0, 0};
+  for (const auto& [j, r] : candidates) {
+    if (r >= out.support || j == i) continue;
+    const Vec3 dx = w.tree.box().nearest_image(centre - w.positions[j]);
+    const double dW = kernel.derivative(r, out.support);
+    const Vec3 grad = dx * (dW / r);
+    const Vec3 dv = si.velocity - w.state[j].velocity;
+    div -= w.state[j].mass * dot(dv, grad);
+    curl += w.state[j].mass * Vec3{dv.y * grad.z - dv.z * grad.y, dv.z * grad.x - dv.x * grad.z,
+                                   dv.x * grad.y - dv.y * grad.x};
+  }
+  out.div_v = div / out.density;
+  out.curl_v = norm(curl) / out.density;
+  return out;
+}
+
+}  // namespace
+
+// Densities of the given local gas: ghosts are imported with a margin; a particle whose
+// kernel grew beyond what its ghosts cover makes every rank import again, wider.
+static void density_pass(const Communicator& comm, const Box& box, const HilbertMapping& mapping, const Kernel& kernel,
+                         const HydroSettings& s, Hydro::Work& w, std::span<const std::size_t> todo,
+                         std::vector<DensityResult>& results, const ParticleStore& store) {
+  std::vector<double> reach(w.local);
+  for (std::size_t i = 0; i < w.local; ++i) reach[i] = kReachMargin * w.support[i];
+  std::vector<char> done(todo.size(), 0);
+  results.assign(todo.size(), DensityResult{});
+  std::vector<std::pair<std::uint32_t, double>> candidates;
+  for (int round = 0; round < 20; ++round) {
+    import_ghosts(comm, box, mapping, w, reach);
+    bool local_uncovered = false;
+    std::string failure;
+    for (std::size_t k = 0; k < todo.size(); ++k) {
+      if (done[k]) continue;
+      const std::size_t i = todo[k];
+      DensityResult r = converge_density(i, w, kernel, s, candidates);
+      if (!r.converged) {
+        auto ids = store.get<std::uint64_t>(store.core().id);
+        const Vec3& p = w.positions[i];
+        failure = format("smoothing length of gas particle ID %llu at (%g, %g, %g) did not converge (H = %g, "
+                         "rho = %g); check DesNumNgb / MaxNumNgbDeviation and the ICs",
+                         static_cast<unsigned long long>(ids[i]), p.x, p.y, p.z, r.support, r.density);
+        break;
+      }
+      const double covered = w.regions.empty() ? 0 : w.regions[w.region_of[i]].reach;
+      if (comm.size() > 1 && r.support > covered) {
+        // Grow the reach of this region and try again after a wider import.
+        reach[i] = kReachMargin * r.support;
+        w.support[i] = r.support;
+        local_uncovered = true;
+        continue;
+      }
+      results[k] = r;
+      done[k] = 1;
+    }
+    if (std::string first = comm.first_nonempty(failure); !first.empty()) throw NumericalError(first);
+    if (!comm.any(local_uncovered)) return;
+  }
+  throw NumericalError("smoothing lengths keep outgrowing the imported ghosts; the gas distribution is too sparse "
+                       "for DesNumNgb on this many ranks");
+}
+
+void Hydro::start(ParticleStore& store, const HilbertMapping& mapping, const Timeline& timeline, Ticks now,
+                  double initial_energy) {
+  Work& w = *work_;
+  const double time = timeline.time(now);
+  fill_local_state(store, fields_, settings_, timeline, time, w);
+  auto H = store.get<double>(fields_.smoothing_length);
+  {
+    Octree tree;
+    tree.build(std::span<const Vec3>(w.positions.data(), w.local), mapping, box_);
+    guess_smoothing_lengths(H, tree, settings_.neighbours, settings_.dimensions);
+  }
+  for (std::size_t i = 0; i < w.local; ++i) w.support[i] = w.state[i].support = H[i];
+  std::vector<std::size_t> all(w.local);
+  for (std::size_t i = 0; i < w.local; ++i) all[i] = i;
+  std::vector<DensityResult> results;
+  density_pass(comm_, box_, mapping, kernel_, settings_, w, all, results, store);
+  auto rho = store.get<double>(fields_.density);
+  auto A = store.get<double>(fields_.entropy);
+  auto rate = store.get<double>(fields_.entropy_rate);
+  auto u = store.get<double>(store.core().internal_energy);
+  auto alpha = store.get<double>(fields_.alpha);
+  auto grad_h = store.get<double>(fields_.grad_h);
+  auto div_v = store.get<double>(fields_.div_v);
+  auto curl_v = store.get<double>(fields_.curl_v);
+  for (std::size_t i = 0; i < w.local; ++i) {
+    const DensityResult& r = results[i];
+    H[i] = r.support;
+    rho[i] = r.density;
+    grad_h[i] = r.grad_h;
+    div_v[i] = r.div_v;
+    curl_v[i] = r.curl_v;
+    if (initial_energy > 0) u[i] = initial_energy;
+    u[i] = std::max(u[i], settings_.min_energy);
+    A[i] = (settings_.gamma - 1) * u[i] / std::pow(rho[i], settings_.gamma - 1);
+    rate[i] = 0;
+    alpha[i] = settings_.viscosity_alpha;
+  }
+}
+
+// ---------------------------------------------------------------- forces
+
+void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, const HilbertMapping& mapping,
+                    const Timeline& timeline, Ticks now, double* density_seconds, double* force_seconds) {
+  Work& w = *work_;
+  const double time = timeline.time(now);
+  double t0 = PhaseTimers::now();
+  fill_local_state(store, fields_, settings_, timeline, time, w);
+  std::vector<DensityResult> results;
+  density_pass(comm_, box_, mapping, kernel_, settings_, w, active, results, store);
+  auto H = store.get<double>(fields_.smoothing_length);
+  auto rho = store.get<double>(fields_.density);
+  auto grad_h = store.get<double>(fields_.grad_h);
+  auto div_v = store.get<double>(fields_.div_v);
+  auto curl_v = store.get<double>(fields_.curl_v);
+  for (std::size_t k = 0; k < active.size(); ++k) {
+    const std::size_t i = active[k];
+    H[i] = results[k].support;
+    rho[i] = results[k].density;
+    grad_h[i] = results[k].grad_h;
+    div_v[i] = results[k].div_v;
+    curl_v[i] = results[k].curl_v;
+  }
+  double t1 = PhaseTimers::now();
+  if (density_seconds) *density_seconds += t1 - t0;
+
+  // Ghosts again, now with the new H, density and pressure of every particle.
+  fill_local_state(store, fields_, settings_, timeline, time, w);
+  std::vector<double> reach(w.support.begin(), w.support.begin() + static_cast<std::ptrdiff_t>(w.local));
+  import_ghosts(comm_, box_, mapping, w, reach);
+
+  auto acc = store.get<Vec3>(store.core().acceleration);
+  auto rate = store.get<double>(fields_.entropy_rate);
+  auto signal = store.get<double>(fields_.signal_speed);
+  w.min_neighbour_bin.assign(w.local, kMaxTimeBin);
+  w.pair_particles.assign(active.begin(), active.end());
+  w.pair_offsets.assign(1, 0);
+  w.pair_neighbours.clear();
+  const double gamma = settings_.gamma;
+  for (std::size_t i : active) {
+    const sph::ForceState& si = w.state[i];
+    const double gamma_factor = (gamma - 1) / std::pow(si.density, gamma - 1);
+    Vec3 a{0, 0, 0};
+    double dA = 0, vmax = 0;
+    int min_bin = kMaxTimeBin;
+    w.tree.for_each_symmetric(si.position, si.support, w.support, [&](std::uint32_t j, const Vec3& dx, double r2) {
+      if (j == i) return;
+      const sph::ForceState& sj = w.state[j];
+      const double r = std::sqrt(r2);
+      const double dW_i = r < si.support ? kernel_.derivative(r, si.support) : 0.0;
+      const double dW_j = r < sj.support ? kernel_.derivative(r, sj.support) : 0.0;
+      const sph::PairForce f = sph::pair_force(si, sj, dx, r, dW_i, dW_j, gamma_factor);
+      a += f.acceleration;
+      dA += f.entropy_rate;
+      vmax = std::max(vmax, f.signal_speed);
+      min_bin = std::min(min_bin, w.bin[j]);
+      w.pair_neighbours.push_back(j);
+    });
+    w.pair_offsets.push_back(static_cast<std::uint32_t>(w.pair_neighbours.size()));
+    acc[i] += a;
+    rate[i] = dA;
+    signal[i] = std::max(vmax, 2 * si.sound_speed);
+    w.min_neighbour_bin[i] = min_bin;
+  }
+  // Numerical failure is reported, never clamped silently.
+  std::string failure;
+  auto ids = store.get<std::uint64_t>(store.core().id);
+  for (std::size_t i : active)
+    if (!std::isfinite(acc[i].x + acc[i].y + acc[i].z + rate[i]) || !(rho[i] > 0)) {
+      failure = format("gas particle ID %llu: non-finite force or density (rho = %g, H = %g)",
+                       static_cast<unsigned long long>(ids[i]), rho[i], H[i]);
+      break;
+    }
+  if (std::string first = comm_.first_nonempty(failure); !first.empty()) throw NumericalError(first);
+  if (force_seconds) *force_seconds += PhaseTimers::now() - t1;
+}
+
+double Hydro::courant_step(const ParticleStore& store, std::size_t i) const {
+  auto H = store.get<double>(fields_.smoothing_length);
+  auto signal = store.get<double>(fields_.signal_speed);
+  // GADGET's Courant condition with H the support radius: dt = 2 C H / v_sig.
+  return signal[i] > 0 ? 2 * settings_.courant * H[i] / signal[i] : std::numeric_limits<double>::infinity();
+}
+
+int Hydro::max_bin(std::size_t i) const {
+  if (!settings_.limiter || i >= work_->min_neighbour_bin.size()) return kMaxTimeBin;
+  return std::min(kMaxTimeBin, work_->min_neighbour_bin[i] + 2);
+}
+
+void Hydro::wake_neighbours(ParticleStore& store, Ticks now) {
+  if (!settings_.limiter) return;
+  Work& w = *work_;
+  auto bins = store.get<std::int32_t>(store.core().time_bin);
+  auto ends = store.get<std::int64_t>(store.core().step_end);
+  auto wake = [&](std::size_t j, int allowed) {
+    if (bins[j] <= allowed || ends[j] <= now) return;
+    const Ticks step = Timeline::step_ticks(allowed);
+    const Ticks end = (now / step + 1) * step;
+    if (end < ends[j]) {
+      ends[j] = end;
+      bins[j] = allowed;
+    }
+  };
+  // (owner index, allowed bin) for ghosts, per owner rank.
+  struct Message {
+    std::uint32_t index;
+    std::int32_t allowed;
+  };
+  std::vector<std::vector<Message>> messages(comm_.size());
+  for (std::size_t k = 0; k < w.pair_particles.size(); ++k) {
+    const int allowed = bins[w.pair_particles[k]] + 2;
+    for (std::uint32_t q = w.pair_offsets[k]; q < w.pair_offsets[k + 1]; ++q) {
+      const std::uint32_t j = w.pair_neighbours[q];
+      if (j < w.local) wake(j, allowed);
+      else messages[w.ghost_owner[j - w.local]].push_back({w.ghost_index[j - w.local], allowed});
+    }
+  }
+  if (comm_.size() == 1) return;
+  std::vector<std::size_t> counts(comm_.size());
+  std::vector<std::byte> send;
+  for (int r = 0; r < comm_.size(); ++r) {
+    counts[r] = messages[r].size() * sizeof(Message);
+    const auto* bytes = reinterpret_cast<const std::byte*>(messages[r].data());
+    send.insert(send.end(), bytes, bytes + counts[r]);
+  }
+  std::vector<std::size_t> received_counts;
+  auto received = comm_.all_to_all_bytes(send, counts, received_counts);
+  for (std::size_t k = 0; k < received.size() / sizeof(Message); ++k) {
+    Message m;
+    std::memcpy(&m, received.data() + k * sizeof(Message), sizeof m);
+    wake(m.index, m.allowed);
+  }
+}
+
+// ---------------------------------------------------------------- integration and output
+
+void Hydro::kick(ParticleStore& store, std::size_t i, double dt) const {
+  auto A = store.get<double>(fields_.entropy);
+  auto rate = store.get<double>(fields_.entropy_rate);
+  A[i] += rate[i] * dt;
+  if (settings_.min_energy > 0) {  // MinEgySpec: the floor the user asked for
+    auto rho = store.get<double>(fields_.density);
+    const double floor = settings_.min_energy * (settings_.gamma - 1) / std::pow(rho[i], settings_.gamma - 1);
+    A[i] = std::max(A[i], floor);
+  }
+}
+
+void Hydro::drift(ParticleStore& store, double dt) const {
+  auto rho = store.get<double>(fields_.density);
+  auto H = store.get<double>(fields_.smoothing_length);
+  auto div_v = store.get<double>(fields_.div_v);
+  const double inv_d = 1.0 / settings_.dimensions;
+  for (std::size_t i = 0; i < store.gas_count(); ++i) {
+    const double x = div_v[i] * dt;
+    rho[i] *= std::exp(-x);
+    H[i] *= std::exp(x * inv_d);
+  }
+}
+
+void Hydro::prepare_output(ParticleStore& store, const Timeline& timeline, double time,
+                           std::vector<double>& entropy_out) const {
+  auto rho = store.get<double>(fields_.density);
+  auto u = store.get<double>(store.core().internal_energy);
+  auto P = store.get<double>(fields_.pressure);
+  entropy_out.resize(store.gas_count());
+  for (std::size_t i = 0; i < store.gas_count(); ++i) {
+    const double A = predicted_entropy(store, fields_, timeline, i, time);
+    entropy_out[i] = A;
+    P[i] = A * std::pow(rho[i], settings_.gamma);
+    u[i] = P[i] / ((settings_.gamma - 1) * rho[i]);
+  }
+}
+
+double Hydro::thermal_energy(const ParticleStore& store, const Timeline& timeline, double time) const {
+  auto rho = store.get<double>(fields_.density);
+  auto mass = store.get<double>(store.core().mass);
+  double e = 0;
+  for (std::size_t i = 0; i < store.gas_count(); ++i)
+    e += mass[i] * predicted_entropy(store, fields_, timeline, i, time) * std::pow(rho[i], settings_.gamma - 1) /
+         (settings_.gamma - 1);
+  return e;
+}
+
+}  // namespace virial

@@ -1,0 +1,56 @@
+// The physics of one SPH pair, as small inline functions a reader can check against the
+// paper's equations (SWIFT's runner_iact idea). i is the particle being updated, j its
+// neighbour; dx = x_i - x_j (nearest image), r = |dx|.
+#pragma once
+#include <cmath>
+
+#include "virial/core/vec3.hpp"
+
+namespace virial::sph {
+
+// What the force loop needs of each particle, at the current time.
+struct ForceState {
+  Vec3 position, velocity;
+  double mass, support, density, pressure, grad_h, sound_speed, balsara, alpha;
+};
+
+struct PairForce {
+  Vec3 acceleration;     // on i, from j
+  double entropy_rate;   // dA_i/dt from j (viscous heating only)
+  double signal_speed;   // v_sig of the pair
+};
+
+// Springel (2005) eqs. 7, 9-11 (GADGET-2): grad-h pressure force in the entropy
+// formulation plus Monaghan's (1997) signal-velocity viscosity with a kernel-averaged
+// gradient; dW_i = dW/dr(r, H_i), dW_j = dW/dr(r, H_j). gamma_factor = (gamma-1)/rho_i^(gamma-1).
+inline PairForce pair_force(const ForceState& i, const ForceState& j, const Vec3& dx, double r, double dW_i,
+                            double dW_j, double gamma_factor) {
+  const Vec3 dv = i.velocity - j.velocity;
+  const double inv_r = r > 0 ? 1.0 / r : 0.0;
+  const double v_dot_r = dot(dv, dx);
+  const double w = v_dot_r * inv_r;  // approach speed along the line of centres (< 0 approaching)
+  const double signal = i.sound_speed + j.sound_speed - 3.0 * (w < 0 ? w : 0.0);
+  double viscosity = 0;  // Pi_ij, Springel 2005 eq. 14 with the Balsara factor
+  if (v_dot_r < 0) {
+    const double mean_density = 0.5 * (i.density + j.density);
+    const double alpha = 0.5 * (i.alpha + j.alpha);
+    viscosity = -0.5 * alpha * signal * w / mean_density * 0.5 * (i.balsara + j.balsara);
+  }
+  const double pressure_term = i.grad_h * i.pressure / (i.density * i.density) * dW_i +
+                               j.grad_h * j.pressure / (j.density * j.density) * dW_j;
+  const double mean_dW = 0.5 * (dW_i + dW_j);
+  PairForce out;
+  out.acceleration = dx * (-j.mass * (pressure_term + viscosity * mean_dW) * inv_r);
+  out.entropy_rate = 0.5 * gamma_factor * j.mass * viscosity * v_dot_r * inv_r * mean_dW;
+  out.signal_speed = signal;
+  return out;
+}
+
+// Balsara (1995) switch: |div v| / (|div v| + |curl v| + 1e-4 c / h), with h the kernel's
+// smoothing scale (here H / 2 as in GADGET-2's convention).
+inline double balsara_factor(double div_v, double curl_v, double sound_speed, double support) {
+  const double a = std::abs(div_v);
+  return a / (a + curl_v + 1e-4 * sound_speed / (0.5 * support));
+}
+
+}  // namespace virial::sph
