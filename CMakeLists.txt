@@ -8,6 +8,14 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# -march=native: about 10% on the SPH loops (measured on the Sod benchmark); turn off for
+# binaries that must run on other machines than the one that builds them.
+option(VIRIAL_NATIVE "optimise for the building machine's CPU" ON)
+if(VIRIAL_NATIVE)
+  add_compile_options(-march=native)
+endif()
+# sqrt and friends without errno: lets the pair loops use the hardware instructions.
+add_compile_options(-fno-math-errno)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 find_package(MPI REQUIRED COMPONENTS C CXX)

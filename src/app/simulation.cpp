@@ -4,6 +4,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "virial/core/errors.hpp"
@@ -85,6 +86,10 @@ void Simulation::start_from_restart() {
   RestartArchive archive = RestartArchive::load(comm_, config_.output_dir);
   state_ = archive.value<State>("simulation.state");
   archive.get_particles(store_);
+  auto domain_bytes = archive.get("domain.state");
+  std::vector<double> domain_state(domain_bytes.size() / sizeof(double));
+  std::memcpy(domain_state.data(), domain_bytes.data(), domain_bytes.size());
+  domain_.restore_state(domain_state);
   total_particles_ = comm_.sum<std::uint64_t>(store_.size());
   log::info(format("continuing from the restart files at t = %.10g (step %lld)", timeline_.time(state_.ti_current),
                    static_cast<long long>(state_.step)));
@@ -95,6 +100,8 @@ void Simulation::write_restart() {
   RestartArchive archive;
   archive.put_value("simulation.state", state_);
   archive.put_particles(store_);
+  const std::vector<double> domain_state = domain_.save_state();
+  archive.put("domain.state", domain_state.data(), domain_state.size() * sizeof(double));
   archive.save(comm_, config_.output_dir);
   wall_last_restart_ = PhaseTimers::now();
   log::info(format("restart files written at t = %.10g (step %lld)", timeline_.time(state_.ti_current),

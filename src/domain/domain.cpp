@@ -1,6 +1,7 @@
 #include "virial/domain/domain.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <limits>
 #include <numeric>
 
@@ -17,6 +18,23 @@ void sort_by_key(ParticleStore& store) {
   std::sort(order.begin(), order.begin() + store.gas_count(), by_key);
   std::sort(order.begin() + store.gas_count(), order.end(), by_key);
   store.permute(order);
+}
+
+std::vector<double> Domain::save_state() const {
+  std::vector<double> state = {mapping_.origin.x, mapping_.origin.y, mapping_.origin.z, mapping_.side};
+  for (auto b : boundaries_) {
+    double d;
+    std::memcpy(&d, &b, sizeof d);  // keys kept bit for bit
+    state.push_back(d);
+  }
+  return state;
+}
+
+void Domain::restore_state(const std::vector<double>& state) {
+  mapping_.origin = {state.at(0), state.at(1), state.at(2)};
+  mapping_.side = state.at(3);
+  boundaries_.resize(state.size() - 4);
+  for (std::size_t k = 4; k < state.size(); ++k) std::memcpy(&boundaries_[k - 4], &state[k], sizeof(double));
 }
 
 void Domain::update_mapping(const ParticleStore& store) {
@@ -127,13 +145,35 @@ void Domain::exchange(ParticleStore& store) const {
     store.unpack(arrived[0] + i, field_flags::exchange, received[1].data() + i * other_bytes);
 }
 
-void Domain::decompose(ParticleStore& store) {
-  update_mapping(store);
+bool Domain::still_balanced(const ParticleStore& store, double tolerance) const {
+  if (boundaries_.empty()) return false;
+  int outside = 0;
+  for (auto key : store.get<std::uint64_t>(store.core().key))
+    if (key < boundaries_[comm_.rank()] || key >= boundaries_[comm_.rank() + 1]) outside = 1;
+  double work = 0;
+  for (double c : store.get<double>(store.core().cost)) work += c;
+  const double mean = comm_.sum(work) / comm_.size();
+  return !comm_.any(outside != 0) && comm_.max(work) <= (1 + tolerance) * mean;
+}
+
+bool Domain::decompose(ParticleStore& store, double tolerance) {
+  // The cuts can stay when the key mapping does: always in a periodic box; with open
+  // boundaries while every particle is still inside the mapped cube.
+  bool inside = true;
+  if (!box_.periodic && !boundaries_.empty())
+    for (const Vec3& p : store.get<Vec3>(store.core().position))
+      for (int k = 0; k < 3; ++k)
+        if (!(p[k] >= mapping_.origin[k] && p[k] < mapping_.origin[k] + mapping_.side)) inside = false;
+  const bool keep_mapping = !boundaries_.empty() && !comm_.any(!inside);
+  if (!keep_mapping) update_mapping(store);
   compute_keys(store);
+  if (keep_mapping && still_balanced(store, tolerance)) return false;
+  if (keep_mapping) update_mapping(store);
   split_key_range(store);
   exchange(store);
   sort_by_key(store);
   ++count_;
+  return true;
 }
 
 }  // namespace virial

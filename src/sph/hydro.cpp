@@ -44,7 +44,7 @@ constexpr double kReachMargin = 1.3;  // ghosts cover kernels up to this factor 
 }  // namespace
 
 struct Hydro::Work {
-  // The gas a step sees: local gas [0, local) then ghosts.
+  // The gas a step sees: local gas [0, local) then ghosts [local, local + ghosts).
   std::size_t local = 0;
   std::vector<sph::ForceState> state;
   std::vector<double> support;
@@ -52,14 +52,47 @@ struct Hydro::Work {
   std::vector<int> bin;
   std::vector<int> ghost_owner;            // per ghost: owner rank
   std::vector<std::uint32_t> ghost_index;  // per ghost: index on the owner
-  Octree local_tree, tree;
+  Octree local_tree, ghost_tree;           // over the local gas, over the ghosts
   std::vector<int> region_of;              // local gas -> ghost region
   std::vector<GhostRegion> regions;
   std::vector<int> min_neighbour_bin;      // local gas
-  // The pair list of the last force loop: neighbours of active particle k are
-  // pair_neighbours[pair_offsets[k] .. pair_offsets[k+1]).
+  // The pair list of the last force loop: neighbours of active particle
+  // pair_particles[k] are pair_neighbours[pair_offsets[k] .. pair_offsets[k+1]).
   std::vector<std::size_t> pair_particles;
   std::vector<std::uint32_t> pair_offsets, pair_neighbours;
+
+  // Every local or ghost particle near a box (see Octree::for_each_near_box); ghost
+  // indices follow the local ones.
+  template <class Visit>
+  void near_box(const Vec3& lo, const Vec3& hi, double radius, bool symmetric, Visit&& visit) const {
+    local_tree.for_each_near_box(lo, hi, radius, symmetric ? support.data() : nullptr,
+                                 [&](std::uint32_t j) { visit(j); });
+    const std::uint32_t offset = static_cast<std::uint32_t>(local);
+    ghost_tree.for_each_near_box(lo, hi, radius, symmetric ? support.data() + local : nullptr,
+                                 [&](std::uint32_t g) { visit(g + offset); });
+  }
+  // Calls batch(node, members) for each group of the local tree (the largest nodes
+  // holding at most kGroupSize particles) that has a flagged particle, with the flagged
+  // members only: a group gathers its candidate neighbours once for all its members.
+  template <class Batch>
+  void for_each_active_group(const std::vector<char>& flagged, Batch&& batch) const {
+    std::vector<std::uint32_t> members;
+    if (local_tree.nodes().empty()) return;
+    std::vector<int> stack = {0};
+    while (!stack.empty()) {
+      const TreeNode& node = local_tree.nodes()[stack.back()];
+      stack.pop_back();
+      if (node.count > kGroupSize && !node.is_leaf()) {
+        for (int c = node.child_count - 1; c >= 0; --c) stack.push_back(node.first_child + c);
+        continue;
+      }
+      members.clear();
+      for (std::uint32_t k = node.first; k < node.first + node.count; ++k)
+        if (flagged[local_tree.order()[k]]) members.push_back(local_tree.order()[k]);
+      if (!members.empty()) batch(node, members);
+    }
+  }
+  static constexpr std::uint32_t kGroupSize = 64;
 };
 
 Hydro::Hydro(const HydroSettings& settings, const Communicator& comm, const Box& box, ParticleStore& store)
@@ -94,58 +127,10 @@ double predicted_entropy(const ParticleStore& store, const Hydro::Fields& f, con
   return a[i] + rate[i] * (time - timeline.time(ticks[i]));
 }
 
-}  // namespace
-
 // ---------------------------------------------------------------- the working set
 
-namespace {
-
-void fill_local_state(const ParticleStore& store, const Hydro::Fields& f, const HydroSettings& s,
-                      const Timeline& timeline, double now, Hydro::Work& w);
-
-}  // namespace
-
-static void import_ghosts(const Communicator& comm, const Box& box, const HilbertMapping& mapping, Hydro::Work& w,
-                          std::span<const double> reach) {
-  // Local tree, regions, destinations; then the combined set and its tree.
-  w.local_tree.build(std::span<const Vec3>(w.positions.data(), w.local), mapping, box);
-  w.local_tree.set_max_support(std::span<const double>(w.support.data(), w.local));
-  w.regions = covering_regions(w.local_tree, reach, w.region_of);
-  w.state.resize(w.local);
-  w.support.resize(w.local);
-  w.positions.resize(w.local);
-  w.bin.resize(w.local);
-  w.ghost_owner.clear();
-  w.ghost_index.clear();
-  if (comm.size() > 1) {
-    auto destinations = ghost_destinations(comm, w.local_tree, std::span<const double>(w.support.data(), w.local),
-                                           w.regions);
-    std::vector<int> source;
-    auto bytes = send_ghost_records(
-        comm, destinations, sizeof(GhostRecord),
-        [&](std::uint32_t i, std::byte* out) {
-          GhostRecord rec{w.state[i], w.bin[i], i};
-          std::memcpy(out, &rec, sizeof rec);
-        },
-        &source);
-    const std::size_t ghosts = bytes.size() / sizeof(GhostRecord);
-    for (std::size_t g = 0; g < ghosts; ++g) {
-      GhostRecord rec;
-      std::memcpy(&rec, bytes.data() + g * sizeof(GhostRecord), sizeof rec);
-      w.state.push_back(rec.state);
-      w.support.push_back(rec.state.support);
-      w.positions.push_back(rec.state.position);
-      w.bin.push_back(rec.bin);
-      w.ghost_owner.push_back(source[g]);
-      w.ghost_index.push_back(rec.index);
-    }
-  }
-  w.tree.build(w.positions, mapping, box);
-  w.tree.set_max_support(w.support);
-}
-
-namespace {
-
+// The local gas at the current time: predicted velocity and pressure, and what the
+// switches need. Ghosts are dropped; the local tree is built when `build_tree`.
 void fill_local_state(const ParticleStore& store, const Hydro::Fields& f, const HydroSettings& s,
                       const Timeline& timeline, double now, Hydro::Work& w) {
   const std::size_t n = store.gas_count();
@@ -181,10 +166,50 @@ void fill_local_state(const ParticleStore& store, const Hydro::Fields& f, const 
                      ? sph::balsara_factor(div_v[i], curl_v[i], st.sound_speed, H[i])
                      : 1.0;
     st.alpha = s.viscosity_switch == ViscositySwitch::CullenDehnen ? alpha[i] : s.viscosity_alpha;
+    st.pressure_term = rho[i] > 0 ? sph::pressure_term(st) : 0;
     w.support[i] = H[i];
     w.positions[i] = pos[i];
     w.bin[i] = bins[i];
   }
+}
+
+// Imports the ghosts the local gas needs: regions with the given reach per particle, and
+// every remote particle within reach of them or whose own support reaches them.
+void import_ghosts(const Communicator& comm, const HilbertMapping& mapping, const Box& box, Hydro::Work& w,
+                   std::span<const double> reach) {
+  w.state.resize(w.local);
+  w.support.resize(w.local);
+  w.positions.resize(w.local);
+  w.bin.resize(w.local);
+  w.ghost_owner.clear();
+  w.ghost_index.clear();
+  w.local_tree.set_max_support(std::span<const double>(w.support.data(), w.local));
+  w.regions = covering_regions(w.local_tree, reach, w.region_of);
+  if (comm.size() > 1) {
+    auto destinations = ghost_destinations(comm, w.local_tree, std::span<const double>(w.support.data(), w.local),
+                                           w.regions);
+    std::vector<int> source;
+    auto bytes = send_ghost_records(
+        comm, destinations, sizeof(GhostRecord),
+        [&](std::uint32_t i, std::byte* out) {
+          GhostRecord rec{w.state[i], w.bin[i], i};
+          std::memcpy(out, &rec, sizeof rec);
+        },
+        &source);
+    const std::size_t ghosts = bytes.size() / sizeof(GhostRecord);
+    for (std::size_t g = 0; g < ghosts; ++g) {
+      GhostRecord rec;
+      std::memcpy(&rec, bytes.data() + g * sizeof(GhostRecord), sizeof rec);
+      w.state.push_back(rec.state);
+      w.support.push_back(rec.state.support);
+      w.positions.push_back(rec.state.position);
+      w.bin.push_back(rec.bin);
+      w.ghost_owner.push_back(source[g]);
+      w.ghost_index.push_back(rec.index);
+    }
+  }
+  w.ghost_tree.build(std::span<const Vec3>(w.positions.data() + w.local, w.positions.size() - w.local), mapping, box);
+  w.ghost_tree.set_max_support(std::span<const double>(w.support.data() + w.local, w.support.size() - w.local));
 }
 
 // A first smoothing length where the ICs give none: from the particles per volume of
@@ -203,50 +228,105 @@ void guess_smoothing_lengths(std::span<double> H, const Octree& tree, double nei
   }
 }
 
-}  // namespace
-
 // ---------------------------------------------------------------- density
-
-namespace {
 
 struct DensityResult {
   double support, density, grad_h, div_v, curl_v;
   bool converged;
 };
 
+struct Neighbour {
+  std::uint32_t index;
+  double r, mass;
+  Vec3 dx;  // x_i - x_j
+};
+
+// The particles near a group, with positions relative to the group's centre (nearest
+// image taken once per group, not once per pair) in separate coordinate arrays, so that
+// each member's distance filter is a loop the compiler vectorises.
+struct CandidateSet {
+  std::vector<double> x, y, z, r2;
+  std::vector<std::uint32_t> index;
+  void clear() {
+    x.clear();
+    y.clear();
+    z.clear();
+    index.clear();
+  }
+  void add(const Vec3& offset, std::uint32_t j) {
+    x.push_back(offset.x);
+    y.push_back(offset.y);
+    z.push_back(offset.z);
+    index.push_back(j);
+  }
+  std::size_t size() const { return index.size(); }
+  // r2[c] = |p - candidate c|^2 for every candidate.
+  void distances_from(const Vec3& p) {
+    const std::size_t n = size();
+    r2.resize(n);
+    const double* __restrict cx = x.data();
+    const double* __restrict cy = y.data();
+    const double* __restrict cz = z.data();
+    double* __restrict out = r2.data();
+    for (std::size_t c = 0; c < n; ++c) {
+      const double dx = p.x - cx[c], dy = p.y - cy[c], dz = p.z - cz[c];
+      out[c] = dx * dx + dy * dy + dz * dz;
+    }
+  }
+};
+
+constexpr double kCandidateFactor = 1.1;  // candidates are gathered this far beyond H
+
 // Iterates H_i until the weighted neighbour number matches (Newton-Raphson on the kernel
-// mass, bracketed; bisection when Newton leaves the bracket).
+// mass, bracketed; bisection when Newton leaves the bracket). `gather(radius, list)`
+// fills the neighbours within a radius; it is called again only when H outgrows it.
+template <class Gather>
 DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel& kernel, const HydroSettings& s,
-                               std::vector<std::pair<std::uint32_t, double>>& candidates) {
+                               std::vector<Neighbour>& near, double radius, Gather&& gather) {
   const int d = s.dimensions;
   const double ball = unit_ball_volume(d);
   const double mass_i = w.state[i].mass;
-  const Vec3 centre = w.positions[i];
   double H = w.support[i];
   double lo = 0, hi = std::numeric_limits<double>::infinity();
-  double radius = 0;
   DensityResult out{H, 0, 1, 0, 0, false};
+  const sph::ForceState& si = w.state[i];
+  const double c_d = kernel.normalisation();
+  double drho_dH = 0, div = 0;
+  Vec3 curl{0, 0, 0};
   for (int iteration = 0; iteration < 100; ++iteration) {
-    if (H > radius) {  // collect candidates a little beyond H, so most iterations need no walk
-      radius = 1.25 * H;
-      candidates.clear();
-      w.tree.for_each_within(centre, radius, [&](std::uint32_t j, const Vec3&, double r2) {
-        candidates.emplace_back(j, std::sqrt(r2));
-      });
+    if (H > radius) {
+      radius = kCandidateFactor * H;
+      gather(radius, near);
     }
-    double rho = 0, drho_dH = 0;
-    for (const auto& [j, r] : candidates) {
-      if (r >= H) continue;
-      rho += w.state[j].mass * kernel.value(r, H);
-      drho_dH += w.state[j].mass * kernel.derivative_support(r, H);
+    // One pass gives the density, its H derivative and (for when this H is the answer)
+    // the velocity divergence and curl: w(q) and w'(q) serve all of them.
+    const double inv_H = 1.0 / H, norm_H = c_d * std::pow(inv_H, d);
+    double rho = 0;
+    drho_dH = 0;
+    div = 0;
+    curl = {0, 0, 0};
+    for (const Neighbour& nb : near) {
+      if (nb.r >= H) continue;
+      const double q = nb.r * inv_H, shape = kernel.shape(q), slope = kernel.shape_derivative(q);
+      rho += nb.mass * shape;
+      drho_dH -= nb.mass * (d * shape + q * slope);
+      if (nb.index == i) continue;
+      const Vec3 dv = si.velocity - w.state[nb.index].velocity;
+      const double dW_over_r = nb.mass * slope / nb.r;  // times norm_H / H: applied below
+      div -= dW_over_r * dot(dv, nb.dx);
+      curl += dW_over_r * Vec3{dv.y * nb.dx.z - dv.z * nb.dx.y, dv.z * nb.dx.x - dv.x * nb.dx.z,
+                               dv.x * nb.dx.y - dv.y * nb.dx.x};
     }
+    rho *= norm_H;
+    drho_dH *= norm_H * inv_H;
+    div *= norm_H * inv_H;
+    curl *= norm_H * inv_H;
     const double volume = ball * std::pow(H, d);
     const double n_eff = volume * rho / mass_i;
     out.support = H;
     out.density = rho;
     if (std::abs(n_eff - s.neighbours) <= s.neighbour_deviation) {
       out.converged = true;
-      out.grad_h = 1.0 / (1.0 + H / (d * rho) * drho_dH);
       break;
     }
     if (n_eff < s.neighbours) lo = H;
@@ -261,20 +341,7 @@ DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel
     H = next;
   }
   if (!out.converged) return out;
-  // Velocity divergence and curl with the converged kernel (for the switches and drift).
-  const sph::ForceState& si = w.state[i];
-  double div = 0;
-  Vec3 curl{0, 0, 0};
-  for (const auto& [j, r] : candidates) {
-    if (r >= out.support || j == i) continue;
-    const Vec3 dx = w.tree.box().nearest_image(centre - w.positions[j]);
-    const double dW = kernel.derivative(r, out.support);
-    const Vec3 grad = dx * (dW / r);
-    const Vec3 dv = si.velocity - w.state[j].velocity;
-    div -= w.state[j].mass * dot(dv, grad);
-    curl += w.state[j].mass * Vec3{dv.y * grad.z - dv.z * grad.y, dv.z * grad.x - dv.x * grad.z,
-                                   dv.x * grad.y - dv.y * grad.x};
-  }
+  out.grad_h = 1.0 / (1.0 + out.support / (d * out.density) * drho_dH);
   out.div_v = div / out.density;
   out.curl_v = norm(curl) / out.density;
   return out;
@@ -282,43 +349,75 @@ DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel
 
 }  // namespace
 
-// Densities of the given local gas: ghosts are imported with a margin; a particle whose
-// kernel grew beyond what its ghosts cover makes every rank import again, wider.
-static void density_pass(const Communicator& comm, const Box& box, const HilbertMapping& mapping, const Kernel& kernel,
-                         const HydroSettings& s, Hydro::Work& w, std::span<const std::size_t> todo,
+// Densities of the flagged local gas, leaf by leaf: a leaf gathers its candidates once
+// and each member filters them. Ghosts are imported with a margin; a particle whose
+// kernel outgrew what its ghosts cover makes every rank import again, wider.
+static void density_pass(const Communicator& comm, const HilbertMapping& mapping, const Box& box,
+                         const Kernel& kernel, const HydroSettings& s, Hydro::Work& w, std::vector<char> todo,
                          std::vector<DensityResult>& results, const ParticleStore& store) {
   std::vector<double> reach(w.local);
   for (std::size_t i = 0; i < w.local; ++i) reach[i] = kReachMargin * w.support[i];
-  std::vector<char> done(todo.size(), 0);
-  results.assign(todo.size(), DensityResult{});
-  std::vector<std::pair<std::uint32_t, double>> candidates;
+  results.assign(w.local, DensityResult{});
+  CandidateSet candidates;
+  std::vector<Neighbour> near;
   for (int round = 0; round < 20; ++round) {
-    import_ghosts(comm, box, mapping, w, reach);
+    import_ghosts(comm, mapping, box, w, reach);
     bool local_uncovered = false;
     std::string failure;
-    for (std::size_t k = 0; k < todo.size(); ++k) {
-      if (done[k]) continue;
-      const std::size_t i = todo[k];
-      DensityResult r = converge_density(i, w, kernel, s, candidates);
-      if (!r.converged) {
-        auto ids = store.get<std::uint64_t>(store.core().id);
-        const Vec3& p = w.positions[i];
-        failure = format("smoothing length of gas particle ID %llu at (%g, %g, %g) did not converge (H = %g, "
-                         "rho = %g); check DesNumNgb / MaxNumNgbDeviation and the ICs",
-                         static_cast<unsigned long long>(ids[i]), p.x, p.y, p.z, r.support, r.density);
-        break;
+    w.for_each_active_group(todo, [&](const TreeNode& leaf, const std::vector<std::uint32_t>& members) {
+      if (!failure.empty()) return;
+      double radius = 0;
+      for (std::uint32_t i : members) radius = std::max(radius, kCandidateFactor * w.support[i]);
+      const Vec3 leaf_centre = (leaf.lo + leaf.hi) * 0.5;
+      candidates.clear();
+      w.near_box(leaf.lo, leaf.hi, radius, false, [&](std::uint32_t j) {
+        candidates.add(box.nearest_image(w.positions[j] - leaf_centre), j);
+      });
+      for (std::uint32_t i : members) {
+        const Vec3 centre = w.positions[i];
+        const Vec3 offset = box.nearest_image(centre - leaf_centre);
+        auto gather = [&](double r_max, std::vector<Neighbour>& list) {
+          list.clear();
+          const double r2_max = r_max * r_max;
+          if (r_max <= radius) {
+            candidates.distances_from(offset);
+            for (std::size_t c = 0; c < candidates.size(); ++c)
+              if (candidates.r2[c] < r2_max) {
+                const std::uint32_t j = candidates.index[c];
+                list.push_back({j, std::sqrt(candidates.r2[c]), w.state[j].mass,
+                                Vec3{offset.x - candidates.x[c], offset.y - candidates.y[c], offset.z - candidates.z[c]}});
+              }
+          } else {
+            w.near_box(centre, centre, r_max, false, [&](std::uint32_t j) {
+              const Vec3 dx = box.nearest_image(centre - w.positions[j]);
+              const double r2 = norm2(dx);
+              if (r2 < r2_max) list.push_back({j, std::sqrt(r2), w.state[j].mass, dx});
+            });
+          }
+        };
+        const double own_radius = kCandidateFactor * w.support[i];
+        gather(own_radius, near);
+        DensityResult r = converge_density(i, w, kernel, s, near, own_radius, gather);
+        if (!r.converged) {
+          auto ids = store.get<std::uint64_t>(store.core().id);
+          failure = format("smoothing length of gas particle ID %llu at (%g, %g, %g) did not converge (H = %g, "
+                           "rho = %g); check DesNumNgb / MaxNumNgbDeviation and the ICs",
+                           static_cast<unsigned long long>(ids[i]), centre.x, centre.y, centre.z, r.support,
+                           r.density);
+          return;
+        }
+        const double covered = w.regions.empty() ? 0 : w.regions[w.region_of[i]].reach;
+        if (comm.size() > 1 && r.support > covered) {
+          // Widen this region's reach and try again after a wider import.
+          reach[i] = kReachMargin * r.support;
+          w.support[i] = r.support;
+          local_uncovered = true;
+          continue;
+        }
+        results[i] = r;
+        todo[i] = 0;
       }
-      const double covered = w.regions.empty() ? 0 : w.regions[w.region_of[i]].reach;
-      if (comm.size() > 1 && r.support > covered) {
-        // Grow the reach of this region and try again after a wider import.
-        reach[i] = kReachMargin * r.support;
-        w.support[i] = r.support;
-        local_uncovered = true;
-        continue;
-      }
-      results[k] = r;
-      done[k] = 1;
-    }
+    });
     if (std::string first = comm.first_nonempty(failure); !first.empty()) throw NumericalError(first);
     if (!comm.any(local_uncovered)) return;
   }
@@ -329,19 +428,13 @@ static void density_pass(const Communicator& comm, const Box& box, const Hilbert
 void Hydro::start(ParticleStore& store, const HilbertMapping& mapping, const Timeline& timeline, Ticks now,
                   double initial_energy) {
   Work& w = *work_;
-  const double time = timeline.time(now);
-  fill_local_state(store, fields_, settings_, timeline, time, w);
+  fill_local_state(store, fields_, settings_, timeline, timeline.time(now), w);
+  w.local_tree.build(std::span<const Vec3>(w.positions.data(), w.local), mapping, box_);
   auto H = store.get<double>(fields_.smoothing_length);
-  {
-    Octree tree;
-    tree.build(std::span<const Vec3>(w.positions.data(), w.local), mapping, box_);
-    guess_smoothing_lengths(H, tree, settings_.neighbours, settings_.dimensions);
-  }
+  guess_smoothing_lengths(H, w.local_tree, settings_.neighbours, settings_.dimensions);
   for (std::size_t i = 0; i < w.local; ++i) w.support[i] = w.state[i].support = H[i];
-  std::vector<std::size_t> all(w.local);
-  for (std::size_t i = 0; i < w.local; ++i) all[i] = i;
   std::vector<DensityResult> results;
-  density_pass(comm_, box_, mapping, kernel_, settings_, w, all, results, store);
+  density_pass(comm_, mapping, box_, kernel_, settings_, w, std::vector<char>(w.local, 1), results, store);
   auto rho = store.get<double>(fields_.density);
   auto A = store.get<double>(fields_.entropy);
   auto rate = store.get<double>(fields_.entropy_rate);
@@ -373,20 +466,22 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
   const double time = timeline.time(now);
   double t0 = PhaseTimers::now();
   fill_local_state(store, fields_, settings_, timeline, time, w);
+  w.local_tree.build(std::span<const Vec3>(w.positions.data(), w.local), mapping, box_);
+  std::vector<char> is_active(w.local, 0);
+  for (std::size_t i : active) is_active[i] = 1;
   std::vector<DensityResult> results;
-  density_pass(comm_, box_, mapping, kernel_, settings_, w, active, results, store);
+  density_pass(comm_, mapping, box_, kernel_, settings_, w, is_active, results, store);
   auto H = store.get<double>(fields_.smoothing_length);
   auto rho = store.get<double>(fields_.density);
   auto grad_h = store.get<double>(fields_.grad_h);
   auto div_v = store.get<double>(fields_.div_v);
   auto curl_v = store.get<double>(fields_.curl_v);
-  for (std::size_t k = 0; k < active.size(); ++k) {
-    const std::size_t i = active[k];
-    H[i] = results[k].support;
-    rho[i] = results[k].density;
-    grad_h[i] = results[k].grad_h;
-    div_v[i] = results[k].div_v;
-    curl_v[i] = results[k].curl_v;
+  for (std::size_t i : active) {
+    H[i] = results[i].support;
+    rho[i] = results[i].density;
+    grad_h[i] = results[i].grad_h;
+    div_v[i] = results[i].div_v;
+    curl_v[i] = results[i].curl_v;
   }
   double t1 = PhaseTimers::now();
   if (density_seconds) *density_seconds += t1 - t0;
@@ -394,41 +489,66 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
   // Ghosts again, now with the new H, density and pressure of every particle.
   fill_local_state(store, fields_, settings_, timeline, time, w);
   std::vector<double> reach(w.support.begin(), w.support.begin() + static_cast<std::ptrdiff_t>(w.local));
-  import_ghosts(comm_, box_, mapping, w, reach);
+  import_ghosts(comm_, mapping, box_, w, reach);
 
   auto acc = store.get<Vec3>(store.core().acceleration);
   auto rate = store.get<double>(fields_.entropy_rate);
   auto signal = store.get<double>(fields_.signal_speed);
   w.min_neighbour_bin.assign(w.local, kMaxTimeBin);
-  w.pair_particles.assign(active.begin(), active.end());
+  w.pair_particles.clear();
   w.pair_offsets.assign(1, 0);
   w.pair_neighbours.clear();
   const double gamma = settings_.gamma;
-  for (std::size_t i : active) {
-    const sph::ForceState& si = w.state[i];
-    const double gamma_factor = (gamma - 1) / std::pow(si.density, gamma - 1);
-    Vec3 a{0, 0, 0};
-    double dA = 0, vmax = 0;
-    int min_bin = kMaxTimeBin;
-    w.tree.for_each_symmetric(si.position, si.support, w.support, [&](std::uint32_t j, const Vec3& dx, double r2) {
-      if (j == i) return;
-      const sph::ForceState& sj = w.state[j];
-      const double r = std::sqrt(r2);
-      const double dW_i = r < si.support ? kernel_.derivative(r, si.support) : 0.0;
-      const double dW_j = r < sj.support ? kernel_.derivative(r, sj.support) : 0.0;
-      const sph::PairForce f = sph::pair_force(si, sj, dx, r, dW_i, dW_j, gamma_factor);
-      a += f.acceleration;
-      dA += f.entropy_rate;
-      vmax = std::max(vmax, f.signal_speed);
-      min_bin = std::min(min_bin, w.bin[j]);
-      w.pair_neighbours.push_back(j);
+  // Per leaf: the states of every particle within reach, copied next to each other with
+  // positions relative to the leaf's centre (SWIFT's cell cache idea), then each member
+  // runs over them.
+  std::vector<sph::ForceState> cache;
+  CandidateSet near;
+  w.for_each_active_group(is_active, [&](const TreeNode& leaf, const std::vector<std::uint32_t>& members) {
+    double radius = 0;
+    for (std::uint32_t i : members) radius = std::max(radius, w.support[i]);
+    const Vec3 leaf_centre = (leaf.lo + leaf.hi) * 0.5;
+    cache.clear();
+    near.clear();
+    w.near_box(leaf.lo, leaf.hi, radius, true, [&](std::uint32_t j) {
+      cache.push_back(w.state[j]);
+      cache.back().position = box_.nearest_image(w.positions[j] - leaf_centre);
+      near.add(cache.back().position, j);
     });
-    w.pair_offsets.push_back(static_cast<std::uint32_t>(w.pair_neighbours.size()));
-    acc[i] += a;
-    rate[i] = dA;
-    signal[i] = std::max(vmax, 2 * si.sound_speed);
-    w.min_neighbour_bin[i] = min_bin;
-  }
+    for (std::uint32_t i : members) {
+      sph::ForceState si = w.state[i];
+      si.position = box_.nearest_image(si.position - leaf_centre);
+      const double gamma_factor = (gamma - 1) / std::pow(si.density, gamma - 1);
+      const double support_i2 = si.support * si.support;
+      Vec3 a{0, 0, 0};
+      double dA = 0, vmax = 0;
+      int min_bin = kMaxTimeBin;
+      near.distances_from(si.position);
+      for (std::size_t c = 0; c < cache.size(); ++c) {
+        const double r2 = near.r2[c];
+        const sph::ForceState& sj = cache[c];
+        if (r2 >= support_i2 && r2 >= sj.support * sj.support) continue;
+        const std::uint32_t j = near.index[c];
+        const Vec3 dx = si.position - sj.position;
+        if (j == i) continue;
+        const double r = std::sqrt(r2);
+        const double dW_i = r < si.support ? kernel_.derivative(r, si.support) : 0.0;
+        const double dW_j = r < sj.support ? kernel_.derivative(r, sj.support) : 0.0;
+        const sph::PairForce f = sph::pair_force(si, sj, dx, r, dW_i, dW_j, gamma_factor);
+        a += f.acceleration;
+        dA += f.entropy_rate;
+        vmax = std::max(vmax, f.signal_speed);
+        min_bin = std::min(min_bin, w.bin[j]);
+        w.pair_neighbours.push_back(j);
+      }
+      w.pair_particles.push_back(i);
+      w.pair_offsets.push_back(static_cast<std::uint32_t>(w.pair_neighbours.size()));
+      acc[i] += a;
+      rate[i] = dA;
+      signal[i] = std::max(vmax, 2 * si.sound_speed);
+      w.min_neighbour_bin[i] = min_bin;
+    }
+  });
   // Numerical failure is reported, never clamped silently.
   std::string failure;
   auto ids = store.get<std::uint64_t>(store.core().id);

@@ -12,7 +12,10 @@ namespace virial::sph {
 struct ForceState {
   Vec3 position, velocity;
   double mass, support, density, pressure, grad_h, sound_speed, balsara, alpha;
+  double pressure_term;  // grad_h * pressure / density^2, the particle's factor in eq. 7
 };
+
+inline double pressure_term(const ForceState& s) { return s.grad_h * s.pressure / (s.density * s.density); }
 
 struct PairForce {
   Vec3 acceleration;     // on i, from j
@@ -36,11 +39,10 @@ inline PairForce pair_force(const ForceState& i, const ForceState& j, const Vec3
     const double alpha = 0.5 * (i.alpha + j.alpha);
     viscosity = -0.5 * alpha * signal * w / mean_density * 0.5 * (i.balsara + j.balsara);
   }
-  const double pressure_term = i.grad_h * i.pressure / (i.density * i.density) * dW_i +
-                               j.grad_h * j.pressure / (j.density * j.density) * dW_j;
+  const double pressure = i.pressure_term * dW_i + j.pressure_term * dW_j;
   const double mean_dW = 0.5 * (dW_i + dW_j);
   PairForce out;
-  out.acceleration = dx * (-j.mass * (pressure_term + viscosity * mean_dW) * inv_r);
+  out.acceleration = dx * (-j.mass * (pressure + viscosity * mean_dW) * inv_r);
   out.entropy_rate = 0.5 * gamma_factor * j.mass * viscosity * v_dot_r * inv_r * mean_dW;
   out.signal_speed = signal;
   return out;

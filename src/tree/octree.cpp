@@ -90,19 +90,4 @@ void Octree::set_max_support(std::span<const double> support) {
   }
 }
 
-double Octree::distance2_between(const Vec3& lo_a, const Vec3& hi_a, const Vec3& lo_b, const Vec3& hi_b) const {
-  double d2 = 0;
-  for (int k = 0; k < 3; ++k) {
-    double d = 0.5 * (lo_a[k] + hi_a[k]) - 0.5 * (lo_b[k] + hi_b[k]);
-    if (box_.periodic && k < box_.dimensions) {
-      double l = box_.size[k];
-      if (d > 0.5 * l) d -= l;
-      else if (d < -0.5 * l) d += l;
-    }
-    double excess = (d < 0 ? -d : d) - 0.5 * (hi_a[k] - lo_a[k]) - 0.5 * (hi_b[k] - lo_b[k]);
-    if (excess > 0) d2 += excess * excess;
-  }
-  return d2;
-}
-
 }  // namespace virial

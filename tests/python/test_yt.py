@@ -179,12 +179,12 @@ def test_yt_default_units_are_not_gadgets(tmp_path):
 # ---------------------------------------------------------------------------------------
 # the real thing
 
-SOD_PARAMETERS = """\
+RUN_PARAMETERS = """\
 InitCondFile  {dir}/ic
 OutputDir     {dir}/out
 TimeBegin 0
 TimeMax 0.02
-BoxSize 2 0.25 0.25
+BoxSize {box}
 MaxSizeTimestep 0.01
 TimeBetSnapshot 0.01
 Physics hydro
@@ -203,27 +203,41 @@ def run(command, timeout, what):
     return result
 
 
-def test_yt_opens_virial_snapshot(tmp_path):
+def run_virial_hydro(tmp_path, scene_args, box):
+    """Writes ICs with `virial ics`, runs them with Physics hydro on 2 ranks to t = 0.02 and
+    returns the path of the last snapshot."""
     if not VIRIAL_BIN.is_file():
-        pytest.fail(f"virial binary not found at {VIRIAL_BIN}: build it (cmake -B build && cmake --build build) "
+        pytest.fail(f"virial binary not found at {VIRIAL_BIN}: build it (scripts/setup) "
                     "or point VIRIAL_BIN at it; this test needs the real code")
     mpirun = shutil.which("mpirun")
     if mpirun is None:
         pytest.fail("mpirun is not on PATH; this test runs virial on 2 MPI ranks")
-
-    run([str(VIRIAL_BIN), "ics", "sod", "--nl", "16", "-o", str(tmp_path / "ic.hdf5")], 120, "virial ics sod")
+    run([str(VIRIAL_BIN), "ics", *scene_args, "-o", str(tmp_path / "ic.hdf5")], 120, "virial ics")
     assert (tmp_path / "ic.hdf5").is_file(), "virial ics did not write the file named by -o"
-    (tmp_path / "out").mkdir()
     params = tmp_path / "params.txt"
-    params.write_text(SOD_PARAMETERS.format(dir=tmp_path))
-
+    params.write_text(RUN_PARAMETERS.format(dir=tmp_path, box=box))
     root_flags = ["--allow-run-as-root"] if os.geteuid() == 0 else []
     run([mpirun, *root_flags, "--oversubscribe", "-np", "2", str(VIRIAL_BIN), str(params)], 300, "virial on 2 ranks")
-
     snapshot = tmp_path / "out" / "snapshot_002.hdf5"
     assert snapshot.is_file(), f"no {snapshot}; OutputDir holds {sorted(p.name for p in (tmp_path / 'out').iterdir())}"
     header = header_of(snapshot)
     assert float(np.atleast_1d(header["Time"])[0]) == pytest.approx(0.02, abs=1e-12)
+    return snapshot, header
+
+
+def test_yt_opens_virial_snapshot(tmp_path):
+    """Plain yt.load() on a virial hydro snapshot in a cubic box."""
+    snapshot, header = run_virial_hydro(tmp_path, ["cloud", "--n", "3000", "--gas-fraction", "0.7"], "1")
     ds = yt_load_plain(snapshot)
+    assert_time_and_box(ds, header)
+    assert_yt_matches_h5py(ds, [snapshot])
+    assert ("PartType1", "Coordinates") in ds.field_list
+
+
+def test_yt_load_helper_opens_virial_shock_tube(tmp_path):
+    """An elongated periodic box (BoxSize has 3 values): virial_analysis.yt_load passes the
+    bounding box that yt's GADGET frontend cannot read from the file."""
+    snapshot, header = run_virial_hydro(tmp_path, ["sod", "--nl", "16"], "2 0.25 0.25")
+    ds = yt_load(snapshot)
     assert_time_and_box(ds, header)
     assert_yt_matches_h5py(ds, [snapshot])

@@ -45,6 +45,13 @@ class Kernel {
     double inv = 1.0 / support, q = r * inv;
     return -normalisation_ * power_d(inv) * inv * (dimensions_ * shape(q) + q * shape_derivative(q));
   }
+  // W and dW/dH together (one evaluation of the shape and its derivative).
+  void value_and_derivative_support(double r, double support, double& w, double& dw_dH) const {
+    const double inv = 1.0 / support, q = r * inv, c = normalisation_ * power_d(inv);
+    const double s = shape(q), ds = shape_derivative(q);
+    w = c * s;
+    dw_dH = -c * inv * (dimensions_ * s + q * ds);
+  }
   double normalisation() const { return normalisation_; }  // C_d
 
  private:
@@ -53,5 +60,97 @@ class Kernel {
   int dimensions_;
   double normalisation_;
 };
+
+// ---------------------------------------------------------------- inline shapes
+// (inline: they sit in the innermost pair loops)
+
+// The shapes are written in powers of (1 - q) (and of 2/3 - q for the quintic) rather
+// than expanded, which keeps the relative accuracy near the edge of the support; the
+// quintic's inner piece is expanded instead, which keeps it accurate near q = 0.
+inline double Kernel::shape(double q) const {
+  if (!(q < 1.0)) return 0.0;
+  switch (type_) {
+    case KernelType::Cubic: {
+      if (q < 0.5) return 1.0 + q * q * (6.0 * q - 6.0);
+      const double t = 1.0 - q;
+      return 2.0 * t * t * t;
+    }
+    case KernelType::Quintic: {
+      // Inner piece expanded: (1-q)^5 - 6 (2/3-q)^5 + 15 (1/3-q)^5
+      // = 22/81 - 20/9 q^2 + 10 q^4 - 10 q^5 (no cancellation at small q).
+      if (q < 1.0 / 3.0) {
+        const double q2 = q * q;
+        return 22.0 / 81.0 + q2 * (-20.0 / 9.0 + q2 * (10.0 - 10.0 * q));
+      }
+      const double t1 = 1.0 - q, t1s = t1 * t1;
+      double w = t1s * t1s * t1;
+      if (q < 2.0 / 3.0) {
+        const double t2 = 2.0 / 3.0 - q, t2s = t2 * t2;
+        w -= 6.0 * t2s * t2s * t2;
+      }
+      return w;
+    }
+    case KernelType::Wendland2: {
+      const double t = 1.0 - q, t2 = t * t;
+      if (dimensions_ == 1) return t2 * t * (1.0 + 3.0 * q);
+      return t2 * t2 * (1.0 + 4.0 * q);
+    }
+    case KernelType::Wendland4: {
+      const double t = 1.0 - q, t2 = t * t, t4 = t2 * t2;
+      if (dimensions_ == 1) return t4 * t * (1.0 + q * (5.0 + 8.0 * q));
+      return t4 * t2 * (1.0 + q * (6.0 + (35.0 / 3.0) * q));
+    }
+    case KernelType::Wendland6: {
+      const double t = 1.0 - q, t2 = t * t, t4 = t2 * t2;
+      if (dimensions_ == 1) return t4 * t2 * t * (1.0 + q * (7.0 + q * (19.0 + 21.0 * q)));
+      return t4 * t4 * (1.0 + q * (8.0 + q * (25.0 + 32.0 * q)));
+    }
+  }
+  return 0.0;
+}
+
+// dw/dq, simplified by hand (and checked symbolically):
+//   wendland2  1-D -12 q t^2               2/3-D -20 q t^3
+//   wendland4  1-D -14 q (1 + 4q) t^4      2/3-D -56/3 q (1 + 5q) t^5
+//   wendland6  1-D -6 q (3 + 18q + 35q^2) t^6
+//              2/3-D -22 q (1 + 7q + 16q^2) t^7,   t = 1 - q.
+inline double Kernel::shape_derivative(double q) const {
+  if (!(q < 1.0)) return 0.0;
+  switch (type_) {
+    case KernelType::Cubic: {
+      if (q < 0.5) return q * (18.0 * q - 12.0);
+      const double t = 1.0 - q;
+      return -6.0 * t * t;
+    }
+    case KernelType::Quintic: {
+      if (q < 1.0 / 3.0) {  // -40/9 q + 40 q^3 - 50 q^4: exactly 0 at q = 0
+        return q * (-40.0 / 9.0 + q * q * (40.0 - 50.0 * q));
+      }
+      const double t1 = 1.0 - q, t1s = t1 * t1;
+      double dw = -5.0 * t1s * t1s;
+      if (q < 2.0 / 3.0) {
+        const double t2 = 2.0 / 3.0 - q, t2s = t2 * t2;
+        dw += 30.0 * t2s * t2s;
+      }
+      return dw;
+    }
+    case KernelType::Wendland2: {
+      const double t = 1.0 - q, t2 = t * t;
+      if (dimensions_ == 1) return -12.0 * q * t2;
+      return -20.0 * q * t2 * t;
+    }
+    case KernelType::Wendland4: {
+      const double t = 1.0 - q, t2 = t * t, t4 = t2 * t2;
+      if (dimensions_ == 1) return -14.0 * q * (1.0 + 4.0 * q) * t4;
+      return (-56.0 / 3.0) * q * (1.0 + 5.0 * q) * t4 * t;
+    }
+    case KernelType::Wendland6: {
+      const double t = 1.0 - q, t2 = t * t, t4 = t2 * t2;
+      if (dimensions_ == 1) return -6.0 * q * (3.0 + q * (18.0 + 35.0 * q)) * t4 * t2;
+      return -22.0 * q * (1.0 + q * (7.0 + 16.0 * q)) * t4 * t2 * t;
+    }
+  }
+  return 0.0;
+}
 
 }  // namespace virial

@@ -47,10 +47,17 @@ class Octree {
   template <class Visit>
   void for_each_symmetric(const Vec3& centre, double radius, std::span<const double> support, Visit&& visit) const;
 
+  // Calls visit(j) for every particle j closer to the box [lo, hi] than
+  // max(radius, support[j]) (support may be null: radius alone). Needs
+  // set_max_support when support is given. A batch of particles that share a leaf
+  // gathers its candidates once this way, and filters them per particle.
+  template <class Visit>
+  void for_each_near_box(const Vec3& lo, const Vec3& hi, double radius, const double* support, Visit&& visit) const;
+
   // Smallest distance squared from a point to a node's box (nearest image).
   double distance2_to_node(const Vec3& p, const TreeNode& node) const;
   // Smallest distance squared between two boxes (nearest image).
-  double distance2_between(const Vec3& lo_a, const Vec3& hi_a, const Vec3& lo_b, const Vec3& hi_b) const;
+  inline double distance2_between(const Vec3& lo_a, const Vec3& hi_a, const Vec3& lo_b, const Vec3& hi_b) const;
   const Box& box() const { return box_; }
   // Position of the particle at place q of order() (kept in key order for fast walks).
   const Vec3& node_position(std::uint32_t q) const { return sorted_positions_[q]; }
@@ -77,6 +84,22 @@ inline double Octree::distance2_to_node(const Vec3& p, const TreeNode& node) con
       else if (d < -0.5 * l) d += l;
     }
     double excess = (d < 0 ? -d : d) - half;
+    if (excess > 0) d2 += excess * excess;
+  }
+  return d2;
+}
+
+inline double Octree::distance2_between(const Vec3& lo_a, const Vec3& hi_a, const Vec3& lo_b,
+                                       const Vec3& hi_b) const {
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    double d = 0.5 * (lo_a[k] + hi_a[k]) - 0.5 * (lo_b[k] + hi_b[k]);
+    if (box_.periodic && k < box_.dimensions) {
+      const double l = box_.size[k];
+      if (d > 0.5 * l) d -= l;
+      else if (d < -0.5 * l) d += l;
+    }
+    const double excess = (d < 0 ? -d : d) - 0.5 * (hi_a[k] - lo_a[k]) - 0.5 * (hi_b[k] - lo_b[k]);
     if (excess > 0) d2 += excess * excess;
   }
   return d2;
@@ -122,6 +145,30 @@ void Octree::for_each_symmetric(const Vec3& centre, double radius, std::span<con
         double r2 = norm2(d);
         double h = radius > support[j] ? radius : support[j];
         if (r2 < h * h) visit(j, d, r2);
+      }
+    } else {
+      for (int c = 0; c < node.child_count; ++c) stack[top++] = node.first_child + c;
+    }
+  }
+}
+
+template <class Visit>
+void Octree::for_each_near_box(const Vec3& lo, const Vec3& hi, double radius, const double* support,
+                               Visit&& visit) const {
+  if (nodes_.empty()) return;
+  std::int32_t stack[256];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const TreeNode& node = nodes_[stack[--top]];
+    const double reach = support && node.max_support > radius ? node.max_support : radius;
+    if (distance2_between(node.lo, node.hi, lo, hi) >= reach * reach) continue;
+    if (node.is_leaf()) {
+      for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
+        const std::uint32_t j = order_[k];
+        const double r = support && support[j] > radius ? support[j] : radius;
+        const Vec3& p = sorted_positions_[k];
+        if (distance2_between(p, p, lo, hi) < r * r) visit(j);
       }
     } else {
       for (int c = 0; c < node.child_count; ++c) stack[top++] = node.first_child + c;

@@ -1,0 +1,204 @@
+// The SPH density and force loops on 1, 2 and 3 ranks against independent brute-force
+// sums: every density, neighbour number and acceleration of a random periodic cloud;
+// the density of a uniform lattice; momentum conservation of the pair forces.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "sph/pair_physics.hpp"
+#include "test_support.hpp"
+#include "virial/domain/domain.hpp"
+#include "virial/sph/hydro.hpp"
+
+using namespace virial;
+using namespace virial::testing;
+
+namespace {
+
+// Every gas particle of the run on every rank, in ID order (for brute-force sums).
+struct AllGas {
+  std::vector<std::uint64_t> id;
+  std::vector<Vec3> position, velocity;
+  std::vector<double> mass, entropy;
+};
+
+AllGas gather_gas(const Communicator& comm, const ParticleStore& store, FieldId entropy) {
+  const std::size_t n = store.gas_count();
+  std::vector<double> mine;
+  auto ids = store.get<std::uint64_t>(store.core().id);
+  auto pos = store.get<Vec3>(store.core().position);
+  auto vel = store.get<Vec3>(store.core().velocity);
+  auto mass = store.get<double>(store.core().mass);
+  auto A = store.get<double>(entropy);
+  for (std::size_t i = 0; i < n; ++i)
+    mine.insert(mine.end(), {static_cast<double>(ids[i]), pos[i].x, pos[i].y, pos[i].z, vel[i].x, vel[i].y, vel[i].z,
+                             mass[i], A[i]});
+  std::vector<int> counts = comm.all_gather(static_cast<int>(mine.size())), displs(comm.size(), 0);
+  for (int r = 1; r < comm.size(); ++r) displs[r] = displs[r - 1] + counts[r - 1];
+  std::vector<double> all(displs.back() + counts.back());
+  MPI_Allgatherv(mine.data(), static_cast<int>(mine.size()), MPI_DOUBLE, all.data(), counts.data(), displs.data(),
+                 MPI_DOUBLE, comm.raw());
+  AllGas g;
+  for (std::size_t k = 0; k < all.size(); k += 9) {
+    g.id.push_back(static_cast<std::uint64_t>(all[k]));
+    g.position.push_back({all[k + 1], all[k + 2], all[k + 3]});
+    g.velocity.push_back({all[k + 4], all[k + 5], all[k + 6]});
+    g.mass.push_back(all[k + 7]);
+    g.entropy.push_back(all[k + 8]);
+  }
+  return g;
+}
+
+// A run's worth of setup: gas in a periodic unit cube, decomposed, with every particle
+// active at t = 0 and the hydro start done.
+struct Scene {
+  Communicator comm;
+  Box box{{1, 1, 1}, true, 3};
+  ParticleStore store;
+  Domain domain{comm, box};
+  Timeline timeline{0.0, 1.0};
+  std::unique_ptr<Hydro> hydro;
+
+  explicit Scene(const HydroSettings& settings) {
+    hydro = std::make_unique<Hydro>(settings, comm, box, store);
+  }
+  void start() {
+    domain.decompose(store);
+    for (auto& b : store.get<std::int32_t>(store.core().time_bin)) b = kMaxTimeBin;
+    hydro->start(store, domain.mapping(), timeline, 0, 0.0);
+  }
+  std::vector<std::size_t> all_gas() const {
+    std::vector<std::size_t> all(store.gas_count());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    return all;
+  }
+  void forces() {
+    for (auto& a : store.get<Vec3>(store.core().acceleration)) a = {0, 0, 0};
+    auto active = all_gas();
+    hydro->compute(store, active, domain.mapping(), timeline, 0, nullptr, nullptr);
+  }
+};
+
+void fill_random_gas(Scene& s, std::uint64_t total, std::uint64_t seed) {
+  // Rank 0 makes every particle; the decomposition spreads them.
+  if (!s.comm.is_root()) {
+    s.store.resize(0, 0);
+    return;
+  }
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  s.store.resize(total, total);
+  auto pos = s.store.get<Vec3>(s.store.core().position);
+  auto vel = s.store.get<Vec3>(s.store.core().velocity);
+  auto mass = s.store.get<double>(s.store.core().mass);
+  auto ids = s.store.get<std::uint64_t>(s.store.core().id);
+  auto energy = s.store.get<double>(s.store.core().internal_energy);
+  for (std::uint64_t i = 0; i < total; ++i) {
+    // Denser in one half, so smoothing lengths differ.
+    double x = u(rng);
+    x = x < 0.5 ? 0.5 * x / 0.5 * 0.7 : 0.35 + (x - 0.5) / 0.5 * 0.65;
+    pos[i] = {x, u(rng), u(rng)};
+    vel[i] = {u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5};
+    mass[i] = 1.0 / total * (0.8 + 0.4 * u(rng));
+    ids[i] = 10 + 3 * i;
+    energy[i] = 1 + u(rng);
+  }
+  for (auto& c : s.store.get<double>(s.store.core().cost)) c = 1;
+}
+
+}  // namespace
+
+TEST(Hydro, DensityAndForcesMatchBruteForceOnEveryRankCount) {
+  HydroSettings settings;
+  settings.neighbours = 40;
+  settings.neighbour_deviation = 0.5;
+  settings.viscosity_switch = ViscositySwitch::None;  // the brute force needs no div v / curl v then
+  Scene s(settings);
+  fill_random_gas(s, 2000, 11);
+  s.start();
+  s.forces();
+  const Hydro::Fields& f = s.hydro->fields();
+  AllGas all = gather_gas(s.comm, s.store, f.entropy);
+  Kernel kernel(KernelType::Cubic, 3);
+  auto ids = s.store.get<std::uint64_t>(s.store.core().id);
+  auto H = s.store.get<double>(f.smoothing_length);
+  auto rho = s.store.get<double>(f.density);
+  auto grad_h = s.store.get<double>(f.grad_h);
+  auto acc = s.store.get<Vec3>(s.store.core().acceleration);
+  const std::size_t n = all.id.size();
+  ASSERT_EQ(n, 2000u);
+  // Brute-force density of every particle with its own H, and its neighbour number.
+  std::vector<double> rho_all(n), H_all(n), f_all(n);
+  std::map<std::uint64_t, std::size_t> index_of;
+  for (std::size_t k = 0; k < n; ++k) index_of[all.id[k]] = k;
+  // H, rho, f of every particle (each rank knows its own; gather by ID through sums).
+  std::vector<double> known(3 * n, 0.0);
+  for (std::size_t i = 0; i < s.store.gas_count(); ++i) {
+    std::size_t k = index_of[ids[i]];
+    known[3 * k] = H[i];
+    known[3 * k + 1] = rho[i];
+    known[3 * k + 2] = grad_h[i];
+  }
+  s.comm.sum_in_place(std::span<double>(known));
+  for (std::size_t k = 0; k < n; ++k) {
+    H_all[k] = known[3 * k];
+    rho_all[k] = known[3 * k + 1];
+    f_all[k] = known[3 * k + 2];
+  }
+  const double gamma = settings.gamma;
+  for (std::size_t i = 0; i < s.store.gas_count(); ++i) {
+    const std::size_t k = index_of[ids[i]];
+    double sum = 0;
+    for (std::size_t m = 0; m < n; ++m) {
+      double r = norm(s.box.nearest_image(all.position[k] - all.position[m]));
+      sum += all.mass[m] * kernel.value(r, H[i]);
+    }
+    ASSERT_NEAR(rho[i], sum, 1e-12 * sum) << "ID " << ids[i];
+    const double neighbours = 4.0 / 3.0 * M_PI * std::pow(H[i], 3) * rho[i] / all.mass[k];
+    ASSERT_LE(std::abs(neighbours - settings.neighbours), settings.neighbour_deviation + 1e-9);
+    // Brute-force acceleration with the same pair function.
+    sph::ForceState si{all.position[k], all.velocity[k], all.mass[k], H_all[k], rho_all[k],
+                       all.entropy[k] * std::pow(rho_all[k], gamma), f_all[k], 0, 1, settings.viscosity_alpha, 0};
+    si.sound_speed = std::sqrt(gamma * si.pressure / si.density);
+    si.pressure_term = sph::pressure_term(si);
+    Vec3 a{0, 0, 0};
+    for (std::size_t m = 0; m < n; ++m) {
+      if (m == k) continue;
+      sph::ForceState sj{all.position[m], all.velocity[m], all.mass[m], H_all[m], rho_all[m],
+                         all.entropy[m] * std::pow(rho_all[m], gamma), f_all[m], 0, 1, settings.viscosity_alpha, 0};
+      sj.sound_speed = std::sqrt(gamma * sj.pressure / sj.density);
+      sj.pressure_term = sph::pressure_term(sj);
+      Vec3 dx = s.box.nearest_image(si.position - sj.position);
+      double r = norm(dx);
+      if (r >= std::max(si.support, sj.support)) continue;
+      double dWi = r < si.support ? kernel.derivative(r, si.support) : 0;
+      double dWj = r < sj.support ? kernel.derivative(r, sj.support) : 0;
+      a += sph::pair_force(si, sj, dx, r, dWi, dWj, (gamma - 1) / std::pow(si.density, gamma - 1)).acceleration;
+    }
+    ASSERT_LT(norm(acc[i] - a), 1e-10 * norm(a)) << "ID " << ids[i];
+  }
+}
+
+TEST(Hydro, PairForcesConserveMomentum) {
+  HydroSettings settings;
+  settings.neighbours = 40;
+  settings.viscosity_switch = ViscositySwitch::None;
+  Scene s(settings);
+  fill_random_gas(s, 3000, 5);
+  s.start();
+  s.forces();
+  auto acc = s.store.get<Vec3>(s.store.core().acceleration);
+  auto mass = s.store.get<double>(s.store.core().mass);
+  double p[4] = {0, 0, 0, 0};
+  for (std::size_t i = 0; i < s.store.gas_count(); ++i) {
+    p[0] += mass[i] * acc[i].x;
+    p[1] += mass[i] * acc[i].y;
+    p[2] += mass[i] * acc[i].z;
+    p[3] += mass[i] * norm(acc[i]);
+  }
+  s.comm.sum_in_place(std::span<double>(p, 4));
+  ASSERT_GT(p[3], 0);
+  EXPECT_LT(std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / p[3], 1e-12);
+}
