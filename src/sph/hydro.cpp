@@ -75,14 +75,14 @@ struct Hydro::Work {
   // holding at most kGroupSize particles) that has a flagged particle, with the flagged
   // members only: a group gathers its candidate neighbours once for all its members.
   template <class Batch>
-  void for_each_active_group(const std::vector<char>& flagged, Batch&& batch) const {
+  void for_each_active_group(const std::vector<char>& flagged, std::uint32_t group_size, Batch&& batch) const {
     std::vector<std::uint32_t> members;
     if (local_tree.nodes().empty()) return;
     std::vector<int> stack = {0};
     while (!stack.empty()) {
       const TreeNode& node = local_tree.nodes()[stack.back()];
       stack.pop_back();
-      if (node.count > kGroupSize && !node.is_leaf()) {
+      if (node.count > group_size && !node.is_leaf()) {
         for (int c = node.child_count - 1; c >= 0; --c) stack.push_back(node.first_child + c);
         continue;
       }
@@ -92,6 +92,8 @@ struct Hydro::Work {
       if (!members.empty()) batch(node, members);
     }
   }
+  // Members of a group at most: on the Sod benchmark 16 costs 1.7x, 32 to 128 the same
+  // (the gathering walk is shared by more members, each member's filter gets longer).
   static constexpr std::uint32_t kGroupSize = 64;
 };
 
@@ -132,7 +134,7 @@ double predicted_entropy(const ParticleStore& store, const Hydro::Fields& f, con
 // The local gas at the current time: predicted velocity and pressure, and what the
 // switches need. Ghosts are dropped; the local tree is built when `build_tree`.
 void fill_local_state(const ParticleStore& store, const Hydro::Fields& f, const HydroSettings& s,
-                      const Timeline& timeline, double now, Hydro::Work& w) {
+                      const Kernel& kernel, const Timeline& timeline, double now, Hydro::Work& w) {
   const std::size_t n = store.gas_count();
   w.local = n;
   w.state.resize(n);
@@ -167,6 +169,8 @@ void fill_local_state(const ParticleStore& store, const Hydro::Fields& f, const 
                      : 1.0;
     st.alpha = s.viscosity_switch == ViscositySwitch::CullenDehnen ? alpha[i] : s.viscosity_alpha;
     st.pressure_term = rho[i] > 0 ? sph::pressure_term(st) : 0;
+    st.inv_support = 1.0 / H[i];
+    st.gradient_norm = kernel.normalisation() * std::pow(st.inv_support, s.dimensions + 1);
     w.support[i] = H[i];
     w.positions[i] = pos[i];
     w.bin[i] = bins[i];
@@ -364,7 +368,7 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
     import_ghosts(comm, mapping, box, w, reach);
     bool local_uncovered = false;
     std::string failure;
-    w.for_each_active_group(todo, [&](const TreeNode& leaf, const std::vector<std::uint32_t>& members) {
+    w.for_each_active_group(todo, Hydro::Work::kGroupSize, [&](const TreeNode& leaf, const std::vector<std::uint32_t>& members) {
       if (!failure.empty()) return;
       double radius = 0;
       for (std::uint32_t i : members) radius = std::max(radius, kCandidateFactor * w.support[i]);
@@ -428,7 +432,7 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
 void Hydro::start(ParticleStore& store, const HilbertMapping& mapping, const Timeline& timeline, Ticks now,
                   double initial_energy) {
   Work& w = *work_;
-  fill_local_state(store, fields_, settings_, timeline, timeline.time(now), w);
+  fill_local_state(store, fields_, settings_, kernel_, timeline, timeline.time(now), w);
   w.local_tree.build(std::span<const Vec3>(w.positions.data(), w.local), mapping, box_);
   auto H = store.get<double>(fields_.smoothing_length);
   guess_smoothing_lengths(H, w.local_tree, settings_.neighbours, settings_.dimensions);
@@ -465,7 +469,7 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
   Work& w = *work_;
   const double time = timeline.time(now);
   double t0 = PhaseTimers::now();
-  fill_local_state(store, fields_, settings_, timeline, time, w);
+  fill_local_state(store, fields_, settings_, kernel_, timeline, time, w);
   w.local_tree.build(std::span<const Vec3>(w.positions.data(), w.local), mapping, box_);
   std::vector<char> is_active(w.local, 0);
   for (std::size_t i : active) is_active[i] = 1;
@@ -487,7 +491,7 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
   if (density_seconds) *density_seconds += t1 - t0;
 
   // Ghosts again, now with the new H, density and pressure of every particle.
-  fill_local_state(store, fields_, settings_, timeline, time, w);
+  fill_local_state(store, fields_, settings_, kernel_, timeline, time, w);
   std::vector<double> reach(w.support.begin(), w.support.begin() + static_cast<std::ptrdiff_t>(w.local));
   import_ghosts(comm_, mapping, box_, w, reach);
 
@@ -504,7 +508,7 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
   // runs over them.
   std::vector<sph::ForceState> cache;
   CandidateSet near;
-  w.for_each_active_group(is_active, [&](const TreeNode& leaf, const std::vector<std::uint32_t>& members) {
+  w.for_each_active_group(is_active, Hydro::Work::kGroupSize, [&](const TreeNode& leaf, const std::vector<std::uint32_t>& members) {
     double radius = 0;
     for (std::uint32_t i : members) radius = std::max(radius, w.support[i]);
     const Vec3 leaf_centre = (leaf.lo + leaf.hi) * 0.5;
@@ -532,8 +536,8 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
         const Vec3 dx = si.position - sj.position;
         if (j == i) continue;
         const double r = std::sqrt(r2);
-        const double dW_i = r < si.support ? kernel_.derivative(r, si.support) : 0.0;
-        const double dW_j = r < sj.support ? kernel_.derivative(r, sj.support) : 0.0;
+        const double dW_i = r < si.support ? si.gradient_norm * kernel_.shape_derivative(r * si.inv_support) : 0.0;
+        const double dW_j = r < sj.support ? sj.gradient_norm * kernel_.shape_derivative(r * sj.inv_support) : 0.0;
         const sph::PairForce f = sph::pair_force(si, sj, dx, r, dW_i, dW_j, gamma_factor);
         a += f.acceleration;
         dA += f.entropy_rate;

@@ -13,6 +13,8 @@ struct ForceState {
   Vec3 position, velocity;
   double mass, support, density, pressure, grad_h, sound_speed, balsara, alpha;
   double pressure_term;  // grad_h * pressure / density^2, the particle's factor in eq. 7
+  double inv_support;    // 1 / H
+  double gradient_norm;  // C_d / H^(d+1): dW/dr = gradient_norm * w'(r / H)
 };
 
 inline double pressure_term(const ForceState& s) { return s.grad_h * s.pressure / (s.density * s.density); }

@@ -160,14 +160,14 @@ TEST(Hydro, DensityAndForcesMatchBruteForceOnEveryRankCount) {
     ASSERT_LE(std::abs(neighbours - settings.neighbours), settings.neighbour_deviation + 1e-9);
     // Brute-force acceleration with the same pair function.
     sph::ForceState si{all.position[k], all.velocity[k], all.mass[k], H_all[k], rho_all[k],
-                       all.entropy[k] * std::pow(rho_all[k], gamma), f_all[k], 0, 1, settings.viscosity_alpha, 0};
+                       all.entropy[k] * std::pow(rho_all[k], gamma), f_all[k], 0, 1, settings.viscosity_alpha, 0, 0, 0};
     si.sound_speed = std::sqrt(gamma * si.pressure / si.density);
     si.pressure_term = sph::pressure_term(si);
     Vec3 a{0, 0, 0};
     for (std::size_t m = 0; m < n; ++m) {
       if (m == k) continue;
       sph::ForceState sj{all.position[m], all.velocity[m], all.mass[m], H_all[m], rho_all[m],
-                         all.entropy[m] * std::pow(rho_all[m], gamma), f_all[m], 0, 1, settings.viscosity_alpha, 0};
+                         all.entropy[m] * std::pow(rho_all[m], gamma), f_all[m], 0, 1, settings.viscosity_alpha, 0, 0, 0};
       sj.sound_speed = std::sqrt(gamma * sj.pressure / sj.density);
       sj.pressure_term = sph::pressure_term(sj);
       Vec3 dx = s.box.nearest_image(si.position - sj.position);
