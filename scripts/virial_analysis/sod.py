@@ -22,10 +22,10 @@ import sys
 
 import numpy as np
 
-from .riemann import exact_riemann
+from .riemann import exact_riemann, star_state
 from .snapshot import read_snapshot
 
-__all__ = ["SOD_LEFT", "SOD_RIGHT", "TUBE_LENGTH", "sod_errors", "sod_fields", "sod_exact", "plot_sod", "main"]
+__all__ = ["SOD_LEFT", "SOD_RIGHT", "TUBE_LENGTH", "sod_errors", "sod_features", "sod_fields", "sod_exact", "plot_sod", "main"]
 
 SOD_LEFT = (1.0, 0.0, 1.0)     # (rho, v, P) of the dense side
 SOD_RIGHT = (0.125, 0.0, 0.1)  # (rho, v, P) of the light side
@@ -102,6 +102,55 @@ def sod_errors(snapshot_path, gamma: float = 5.0 / 3.0) -> dict:
     mirror_xs = np.where(x < 1.0, x, x - TUBE_LENGTH)
     mirror = _interface_errors(mirror_xs, rho, v, pressure, t, -1.0, gamma)
     return {"time": t, "N": int(len(x)), "gamma": gamma, "main": main, "mirror": mirror}
+
+
+def sod_features(snapshot_path, gamma: float = 5.0 / 3.0) -> dict:
+    """Plateaus and the shock front around the interface at x = 1 (targets.md section 1).
+
+    Plateaus are means over the middle 60% of each exact plateau: p_star and u_star
+    between contact and shock, rho_star_left between rarefaction tail and contact,
+    rho_star_right between contact and shock; each with its exact value ("..._exact").
+    The shock sits where rho first falls below (rho*_R + rho_R) / 2 coming from the
+    contact; "shock_smoothing_length" is the mean SmoothingLength (kernel support)
+    of the particles within 0.05 of it.
+    """
+    t, x, v, rho, pressure = sod_fields(snapshot_path, gamma)
+    snap = read_snapshot(snapshot_path)
+    support = np.asarray(snap.gas.get("SmoothingLength", np.zeros_like(x)), dtype=np.float64)
+    star = star_state(SOD_LEFT, SOD_RIGHT, gamma)
+    p_star, u_star = star.p, star.u
+    rho_star_left, rho_star_right = star.rho_star_left, star.rho_star_right
+    shock_speed, tail_speed = star.shock_right, star.tail_left
+    xs = x - 1.0
+    contact, shock, tail = u_star * t, shock_speed * t, tail_speed * t
+
+    def middle(lo, hi):
+        width = hi - lo
+        return (xs > lo + 0.2 * width) & (xs < hi - 0.2 * width)
+
+    between = middle(contact, shock)
+    left = middle(tail, contact)
+    # Shock: scan the binned density from the contact outwards.
+    edges = np.linspace(contact, 0.5, 201)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    idx = np.digitize(xs, edges) - 1
+    ok = (idx >= 0) & (idx < len(centres))
+    counts = np.bincount(idx[ok], minlength=len(centres))
+    sums = np.bincount(idx[ok], weights=rho[ok], minlength=len(centres))
+    profile = np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
+    threshold = 0.5 * (rho_star_right + SOD_RIGHT[0])
+    below = np.nonzero((profile < threshold) & (centres > contact + 0.5 * (shock - contact)))[0]
+    shock_found = float(centres[below[0]]) if len(below) else float("nan")
+    near_shock = np.abs(xs - shock_found) < 0.05
+    return {
+        "time": t,
+        "p_star": float(np.mean(pressure[between])), "p_star_exact": p_star,
+        "u_star": float(np.mean(v[between])), "u_star_exact": u_star,
+        "rho_star_right": float(np.mean(rho[between])), "rho_star_right_exact": rho_star_right,
+        "rho_star_left": float(np.mean(rho[left])), "rho_star_left_exact": rho_star_left,
+        "shock_position": shock_found, "shock_position_exact": shock,
+        "shock_smoothing_length": float(np.mean(support[near_shock])) if near_shock.any() else float("nan"),
+    }
 
 
 def sod_exact(x, t, gamma: float = 5.0 / 3.0):

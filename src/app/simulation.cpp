@@ -215,7 +215,7 @@ void Simulation::kick_and_new_steps(const std::vector<std::size_t>& active, bool
     if (hydro_ && i < gas) hydro_->kick(store_, i, factor);
   }
   if (std::string first = comm_.first_nonempty(problem); !first.empty()) throw NumericalError(first);
-  if (hydro_) hydro_->wake_neighbours(store_, now_ticks);
+  if (hydro_) hydro_->wake_neighbours(store_, timeline_, now_ticks);
 }
 
 void Simulation::drift_to(Ticks ti_next) {

@@ -200,6 +200,9 @@ void declare_hydro(ParameterSchema& schema) {
   schema.add(Key("InitGasTemp", KeyType::Real, hydro).by_default("0").at_least(0).unit("K")
                  .doc("when > 0: every gas particle starts at this temperature (neutral gas), "
                       "replacing the ICs' u"));
+  schema.add(Key("TimestepLimiter", KeyType::Integer, hydro).by_default("1").in(0, 1)
+                 .doc("1: no gas particle's step exceeds 4 times a neighbour's, and neighbours of "
+                      "a particle whose step drops are woken (Saitoh & Makino 2009); 0: off (for tests)"));
   schema.add(Key("HydrogenMassFraction", KeyType::Real, hydro).by_default("0.76").in(0, 1)
                  .doc("X of the gas: the mean molecular weight of neutral gas is 4 / (1 + 3 X)"));
 }

@@ -2,6 +2,7 @@
 // particle sets; writing and --help are shared.
 #include "virial/ics/scenes.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <iostream>
@@ -74,6 +75,33 @@ Generated make_sod(const SceneOptions& o) {
   return g;
 }
 
+Generated make_blast(const SceneOptions& o) {
+  // A point-like blast: a cubic lattice of cold gas at rest in a periodic cube, the
+  // particles within --radius lattice spacings of the centre given --pressure-ratio times
+  // the background pressure (Sedov-Taylor-like, for stability and timestep tests).
+  const int n = static_cast<int>(o.integer("n"));
+  const double box = o.real("box"), gamma = o.real("gamma"), rho = o.real("density");
+  const double p_cold = o.real("pressure"), ratio = o.real("pressure-ratio");
+  if (n < 4) throw ConfigError("virial ics blast: --n must be at least 4");
+  const double dx = box / n, radius = o.real("radius") * dx;
+  Generated g;
+  ParticleSet& gas = g.types[0];
+  add_lattice(gas, n, n, n, dx, 0.0);
+  const Vec3 centre{0.5 * box, 0.5 * box, 0.5 * box};
+  std::size_t hot = 0;
+  for (std::size_t i = 0; i < gas.position.size(); ++i) {
+    const bool inside = norm(gas.position[i] - centre) < radius;
+    hot += inside;
+    gas.velocity.push_back({0, 0, 0});
+    gas.mass.push_back(rho * dx * dx * dx);
+    gas.id.push_back(i + 1);
+    gas.internal_energy.push_back((inside ? ratio * p_cold : p_cold) / ((gamma - 1) * rho));
+  }
+  g.box = {box};
+  g.description = format("blast: %zu gas particles, %zu of them hot (pressure x %g)", gas.position.size(), hot, ratio);
+  return g;
+}
+
 Generated make_cloud(const SceneOptions& o) {
   // Particles of several types at random positions in a box with Gaussian velocities:
   // for free-streaming, decomposition and I/O tests.
@@ -101,6 +129,249 @@ Generated make_cloud(const SceneOptions& o) {
   return g;
 }
 
+// ---------------------------------------------------------------- Kelvin-Helmholtz
+
+// The McNally, Lyra & Passy (2012) layer: densities rho1 = 1 (outside) and rho2 (the
+// middle strip 1/4 < y < 3/4), shear velocities U1 = +1/2, U2 = -1/2, both smoothed with
+// exponentials of width L around y = 1/4 and 3/4 (targets.md 2a; McNally eqs. 1-4).
+struct McNallyLayer {
+  double rho1 = 1, rho2 = 2, u1 = 0.5, u2 = -0.5, L = 0.025;
+  double rho_m() const { return 0.5 * (rho1 - rho2); }
+  double u_m() const { return 0.5 * (u1 - u2); }
+  // f(y) = 1 - e, 2 + e ...: the shape shared by rho and v_x, in terms of the outer (a),
+  // inner (b) and mean-difference (m) values.
+  static double profile(double y, double a, double b, double m, double L) {
+    if (y < 0.25) return a - m * std::exp((y - 0.25) / L);
+    if (y < 0.5) return b + m * std::exp((0.25 - y) / L);
+    if (y < 0.75) return b + m * std::exp(-(0.75 - y) / L);
+    return a - m * std::exp(-(y - 0.75) / L);
+  }
+  double density(double y) const { return profile(y, rho1, rho2, rho_m(), L); }
+  double velocity_x(double y) const { return profile(y, u1, u2, u_m(), L); }
+  // The mass per unit width below y, int_0^y rho dy', in closed form (0 <= y <= 1).
+  double cumulative_mass(double y) const {
+    const double m = rho_m(), e = std::exp(-0.25 / L);
+    const auto part1 = [&](double z) { return rho1 * z - m * L * (std::exp((z - 0.25) / L) - e); };
+    const auto part2 = [&](double z) { return rho2 * (z - 0.25) + m * L * (1 - std::exp((0.25 - z) / L)); };
+    const auto part3 = [&](double z) { return rho2 * (z - 0.5) + m * L * (std::exp((z - 0.75) / L) - e); };
+    const auto part4 = [&](double z) { return rho1 * (z - 0.75) - m * L * (1 - std::exp((0.75 - z) / L)); };
+    if (y < 0.25) return part1(y);
+    if (y < 0.5) return part1(0.25) + part2(y);
+    if (y < 0.75) return part1(0.25) + part2(0.5) + part3(y);
+    return part1(0.25) + part2(0.5) + part3(0.75) + part4(std::min(y, 1.0));
+  }
+  // y with cumulative_mass(y) = s, by bisection (the profile is positive, so the map is
+  // monotonic); to round-off.
+  double inverse_cumulative_mass(double s) const {
+    double lo = 0, hi = 1;
+    for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (cumulative_mass(mid) < s ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  }
+};
+
+// Lattice geometry: the row spacing over the spacing along a row (1: square, sqrt(3)/2:
+// hexagonal close packing, whose odd rows are shifted by half a spacing).
+double lattice_aspect(const std::string& lattice, const std::string& scene) {
+  if (lattice == "square") return 1.0;
+  if (lattice == "hexagonal") return std::sqrt(3.0) / 2;
+  throw ConfigError("virial ics " + scene + ": --lattice must be square or hexagonal, got '" + lattice + "'");
+}
+
+Generated make_kh(const SceneOptions& o) {
+  const std::string variant = o.text("variant");
+  const long long n = o.integer("n");
+  const double contrast = o.real("contrast"), pressure = o.real("pressure"), gamma = o.real("gamma");
+  const double amplitude = o.real("amplitude"), wavelength = o.real("wavelength"), jitter = o.real("jitter");
+  const double neighbours = o.real("neighbours");
+  const std::string lattice = o.text("lattice");
+  const double aspect = lattice_aspect(lattice, "kh");
+  if (variant != "mcnally" && variant != "sharp")
+    throw ConfigError("virial ics kh: --variant must be mcnally or sharp, got '" + variant + "'");
+  if (n < 8) throw ConfigError("virial ics kh: --n must be at least 8");
+  if (!(contrast > 0)) throw ConfigError("virial ics kh: --contrast must be positive");
+  if (!(pressure > 0)) throw ConfigError("virial ics kh: --pressure must be positive");
+  if (!(gamma > 1)) throw ConfigError("virial ics kh: --gamma must exceed 1");
+  if (!(neighbours > 0)) throw ConfigError("virial ics kh: --neighbours must be positive");
+  if (jitter < 0 || jitter >= 0.5) throw ConfigError("virial ics kh: --jitter must be in [0, 0.5)");
+  const double waves = 1.0 / wavelength;  // must be whole for a periodic seed
+  if (!(wavelength > 0) || std::abs(waves - std::round(waves)) > 1e-9)
+    throw ConfigError(format("virial ics kh: --wavelength %g does not divide the box (1/wavelength must be a whole "
+                             "number for a periodic seed)", wavelength));
+  if (variant == "mcnally" && std::abs(wavelength - 0.5) > 1e-12)
+    throw ConfigError("virial ics kh: the McNally seed is v_y = A sin(4 pi x) (wavelength 1/2), which its mode "
+                      "diagnostic assumes; --wavelength applies to --variant sharp");
+  std::mt19937_64 rng(static_cast<std::uint64_t>(o.integer("seed")));
+  std::uniform_real_distribution<double> shake(-jitter, jitter);
+  const double k_seed = 2 * M_PI / wavelength;
+
+  Generated g;
+  ParticleSet& gas = g.types[0];
+  const auto add = [&](double x, double y, double rho, double vx, double vy, double mass) {
+    x -= std::floor(x);
+    y -= std::floor(y);
+    gas.position.push_back({x, y, 0});
+    gas.velocity.push_back({vx, vy, 0});
+    gas.mass.push_back(mass);
+    gas.id.push_back(gas.id.size() + 1);
+    gas.internal_energy.push_back(pressure / ((gamma - 1) * rho));
+    gas.smoothing_length.push_back(std::sqrt(neighbours * mass / (M_PI * rho)));
+  };
+
+  if (variant == "mcnally") {
+    // Equal masses, the density profile realised through the cumulative mass
+    // s(y) = int_0^y rho dy' (in units where the light phase has rho = 1).
+    McNallyLayer layer;
+    layer.rho2 = contrast;
+    const double total = layer.cumulative_mass(1.0);
+    const double dx = 1.0 / n;
+    const std::string layout = o.text("layout");
+    double mass = 0;
+    long long rows = 0;
+    std::string how;
+    if (layout == "stretched") {
+      // One lattice, uniform in s (so isotropic in the light phase), mapped row by row
+      // through the inverse of s(y): the number density, and so the density, follows
+      // rho(y) exactly; the spacing along x stays 1/n, the rows close up in the dense strip
+      // (there the lattice is squeezed by the contrast along y).
+      rows = std::llround(total / (aspect * dx));
+      if (lattice == "hexagonal" && rows % 2) ++rows;  // alternating rows tile the period
+      const double ds = total / rows;
+      mass = total / (static_cast<double>(rows) * n);
+      for (long long j = 0; j < rows; ++j) {
+        const double shift = lattice == "hexagonal" && (j % 2) ? 0.5 : 0.0;
+        for (long long i = 0; i < n; ++i) {
+          double s = (j + 0.5 + shake(rng)) * ds;
+          s -= total * std::floor(s / total);
+          const double x = (i + 0.25 + shift + shake(rng)) * dx;
+          const double y = layer.inverse_cumulative_mass(s);
+          add(x, y, layer.density(y), layer.velocity_x(y), amplitude * std::sin(k_seed * x), mass);
+        }
+      }
+      how = "lattice stretched in y";
+    } else if (layout == "rows") {
+      // Rows of equal-mass particles, each row as dense along x as the local rho asks for
+      // (n_j = round(sqrt(aspect rho / m)) per unit length), so the lattice is locally
+      // isotropic in both phases: row j holds the mass band [s_j, s_j + n_j m] and sits at
+      // y = s^-1(middle of its band), so the density follows rho(y). Built for
+      // 0 <= y < 1/2 with m rescaled so the bands fill that half exactly, then mirrored
+      // (y -> 1 - y) onto the upper half.
+      const double half = 0.5 * total;
+      mass = layer.rho1 * aspect * dx * dx;
+      std::vector<long long> counts;
+      for (int pass = 0; pass < 4; ++pass) {
+        counts.clear();
+        long long sum = 0;
+        for (double s = 0; s < half - 0.5 * n * mass;) {
+          long long c = std::max<long long>(1, std::llround(std::sqrt(layer.density(layer.inverse_cumulative_mass(s)) * aspect / mass)));
+          c = std::max<long long>(1, std::llround(std::sqrt(
+                     layer.density(layer.inverse_cumulative_mass(s + 0.5 * c * mass)) * aspect / mass)));
+          counts.push_back(c);
+          sum += c;
+          s += c * mass;
+        }
+        const double rescaled = half / sum;
+        if (std::abs(rescaled - mass) < 1e-15 * mass) break;
+        mass = rescaled;
+      }
+      long long sum = 0;
+      for (long long c : counts) sum += c;
+      mass = half / sum;
+      const long long half_rows = static_cast<long long>(counts.size());
+      rows = 2 * half_rows;
+      double s = 0;
+      std::vector<std::pair<double, long long>> lower;  // (y, count) of the lower rows
+      for (long long c : counts) {
+        lower.push_back({layer.inverse_cumulative_mass(s + 0.5 * c * mass), c});
+        s += c * mass;
+      }
+      for (long long k = 0; k < rows; ++k) {  // k: row index from the bottom
+        const bool upper = k >= half_rows;
+        const auto [y_low, c] = lower[upper ? rows - 1 - k : k];
+        const double shift = lattice == "hexagonal" && (k % 2) ? 0.5 : 0.0;
+        for (long long i = 0; i < c; ++i) {
+          const double x = (i + 0.25 + shift + shake(rng)) / c;
+          double y = (upper ? 1.0 - y_low : y_low) + shake(rng) * c * mass / layer.density(y_low);
+          y -= std::floor(y);
+          add(x, y, layer.density(y), layer.velocity_x(y), amplitude * std::sin(k_seed * x), mass);
+        }
+      }
+      how = format("rows of %lld to %lld particles", *std::min_element(counts.begin(), counts.end()),
+                   *std::max_element(counts.begin(), counts.end()));
+    } else {
+      throw ConfigError("virial ics kh: --layout must be rows or stretched, got '" + layout + "'");
+    }
+    g.description = format(
+        "Kelvin-Helmholtz (McNally et al. 2012): %zu gas particles, %lld per unit length in the light phase, "
+        "%lld rows (%s lattice, %s), rho %g / %g, P %g, gamma %g, v_y = %g sin(4 pi x), mass %.6g\n"
+        "parameter file: NumDimensions 2, BoxSize 1, AdiabaticIndex %.17g, Physics hydro",
+        gas.size(), n, rows, lattice.c_str(), how.c_str(), layer.rho1, layer.rho2, pressure, gamma, amplitude,
+        mass, gamma);
+  } else {
+    // Price (2008): rho = contrast, v_x = +1/2 for |y - 1/2| < 1/4, rho = 1, v_x = -1/2
+    // elsewhere; two lattices of equal particle mass, each filling its strip of height
+    // 1/2 whole (the light strip runs from 3/4 through y = 1 to 5/4).
+    const double dx = 1.0 / n;
+    const long long rows = std::max<long long>(2, std::llround(0.5 / (aspect * dx)));
+    const double mass = 0.5 / (static_cast<double>(rows) * n);
+    // The dense lattice: n_dx per row, n_dy rows with n_dx n_dy = contrast n rows for equal
+    // masses; of the near-isotropic choices (shape within 3% of the light lattice's), the
+    // one closest to the contrast asked for.
+    const double want = contrast * static_cast<double>(n) * rows;
+    const double ideal_rows = std::sqrt(want * 0.5 / aspect);  // dy = aspect dx in the dense lattice too
+    long long best_dx = 0, best_dy = 0;
+    double best_err = 1e300, best_shape = 1e300;
+    for (long long dy_rows = std::max<long long>(1, std::llround(0.8 * ideal_rows));
+         dy_rows <= std::llround(1.25 * ideal_rows) + 1; ++dy_rows) {
+      const long long per_row = std::max<long long>(1, std::llround(want / dy_rows));
+      const double shape = std::abs((0.5 / dy_rows) / (aspect / per_row) - 1);
+      const double err = std::abs(per_row * dy_rows - want);
+      if (shape > 0.03) continue;
+      if (err < best_err - 0.5 || (std::abs(err - best_err) <= 0.5 && shape < best_shape)) {
+        best_err = err, best_shape = shape, best_dx = per_row, best_dy = dy_rows;
+      }
+    }
+    if (best_dx == 0) throw ConfigError("virial ics kh: no lattice fits --contrast; try a larger --n");
+    const double achieved = static_cast<double>(best_dx) * best_dy / (static_cast<double>(n) * rows);
+    const double ddx = 1.0 / best_dx, ddy = 0.5 / best_dy;
+    const auto seed_vy = [&](double x, double y) {
+      return (std::abs(y - 0.25) < 0.025 || std::abs(y - 0.75) < 0.025) ? amplitude * std::sin(k_seed * x) : 0.0;
+    };
+    for (long long j = 0; j < best_dy; ++j) {  // dense strip 1/4 <= y < 3/4
+      const double shift = lattice == "hexagonal" && (j % 2) ? 0.5 : 0.0;
+      for (long long i = 0; i < best_dx; ++i) {
+        const double x = (i + 0.25 + shift + shake(rng)) * ddx, y = 0.25 + (j + 0.5 + shake(rng)) * ddy;
+        add(x, y, achieved, 0.5, seed_vy(x, y), mass);
+      }
+    }
+    const double ldy = 0.5 / rows;
+    for (long long j = 0; j < rows; ++j) {  // light strip 3/4 <= y < 5/4
+      const double shift = lattice == "hexagonal" && (j % 2) ? 0.5 : 0.0;
+      for (long long i = 0; i < n; ++i) {
+        const double x = (i + 0.25 + shift + shake(rng)) * dx, y = 0.75 + (j + 0.5 + shake(rng)) * ldy;
+        add(x, y, 1.0, -0.5, seed_vy(x, y - std::floor(y)), mass);
+      }
+    }
+    std::string note;
+    if (std::abs(achieved - contrast) > 1e-12 * contrast)
+      note = format("\nnote: contrast %g is not achievable with equal masses: no pair of near-isotropic "
+                    "lattice counts has that ratio of particles per area (sqrt(contrast) is not a ratio of whole "
+                    "numbers at this --n); using the nearest achievable contrast %.6f",
+                    contrast, achieved);
+    g.description = format(
+        "Kelvin-Helmholtz (Price 2008, sharp interfaces): %zu gas particles; dense strip rho %.6f: %lld x %lld "
+        "(%s), light rho 1: %lld x %lld; P %g, gamma %g, v_y = %g sin(2 pi x / %g) within 0.025 of "
+        "y = 1/4 and 3/4, mass %.6g%s\nparameter file: NumDimensions 2, BoxSize 1, AdiabaticIndex %.17g, "
+        "Physics hydro",
+        gas.size(), achieved, best_dx, best_dy, lattice.c_str(), n, rows, pressure, gamma, amplitude, wavelength,
+        mass, note.c_str(), gamma);
+  }
+  g.box = {1.0};
+  return g;
+}
+
 std::vector<Scene> scenes() {
   return {
       {"sod", "3-D Sod shock tube in a periodic box [0,2] x [0,Ly]^2 (the bench's make_sod.py)",
@@ -114,6 +385,34 @@ std::vector<Scene> scenes() {
          o.add("neighbours", "48", "weighted neighbours the initial SmoothingLength is set for");
        },
        make_sod},
+      {"blast", "a hot spot in cold uniform gas in a periodic cube (pressure jump --pressure-ratio)",
+       [](SceneOptions& o) {
+         o.add("n", "32", "lattice points per side");
+         o.add("box", "1", "side of the cube");
+         o.add("density", "1", "gas density");
+         o.add("pressure", "1e-5", "background pressure");
+         o.add("pressure-ratio", "1e6", "pressure of the hot particles over the background");
+         o.add("radius", "2.01", "radius of the hot region in lattice spacings");
+         o.add("gamma", "1.6666666666666667", "adiabatic index used to turn P into u");
+       },
+       make_blast},
+      {"kh", "2-D Kelvin-Helmholtz layers in the periodic unit square: McNally et al. 2012 or Price 2008",
+       [](SceneOptions& o) {
+         o.add("variant", "mcnally", "mcnally (smoothed interfaces, L = 0.025) or sharp (Price 2008)");
+         o.add("n", "64", "particles per unit length in the light (rho = 1) phase");
+         o.add("contrast", "2", "density ratio of the middle strip to the outer gas (e.g. 8 for sharp)");
+         o.add("pressure", "2.5", "uniform pressure");
+         o.add("gamma", "1.6666666666666667", "adiabatic index used to turn P into u");
+         o.add("amplitude", "0.01", "amplitude of the v_y seed");
+         o.add("wavelength", "0.5", "wavelength of the seed (sharp variant; McNally's is 1/2)");
+         o.add("lattice", "hexagonal", "hexagonal or square base lattice");
+         o.add("layout", "rows", "mcnally: rows (each row isotropic for its rho) or stretched (one lattice "
+                                 "stretched in y)");
+         o.add("jitter", "0", "random displacement of each lattice point, in lattice spacings (< 0.5)");
+         o.add("seed", "1", "random seed of the jitter");
+         o.add("neighbours", "26", "2-D weighted neighbours the initial SmoothingLength is set for");
+       },
+       make_kh},
       {"cloud", "random particles of types 0, 1, 2 in a cube with Gaussian velocities (tests)",
        [](SceneOptions& o) {
          o.add("n", "10000", "number of particles");

@@ -27,6 +27,7 @@ HydroSettings HydroSettings::from_parameters(const ParameterSet& params) {
                                          : ViscositySwitch::CullenDehnen;
   s.courant = params.real("CourantFac");
   s.min_energy = params.real("MinEgySpec");
+  s.limiter = params.integer("TimestepLimiter") != 0;
   return s;
 }
 
@@ -217,19 +218,26 @@ void import_ghosts(const Communicator& comm, const HilbertMapping& mapping, cons
 }
 
 // A first smoothing length where the ICs give none: from the particles per volume of
-// the particle's tree leaf.
+// the particle's tree leaf, taking the leaf as a cube of its largest extent (a leaf of a
+// lattice may be flat or a single row, whose own volume would be 0).
 void guess_smoothing_lengths(std::span<double> H, const Octree& tree, double neighbours, int dims) {
   for (const TreeNode& node : tree.nodes()) {
     if (!node.is_leaf()) continue;
-    double volume = 1;
-    for (int k = 0; k < dims; ++k) volume *= std::max(node.hi[k] - node.lo[k], 1e-10);
-    const double spacing = std::pow(volume / node.count, 1.0 / dims);
+    double extent = 0;
+    for (int k = 0; k < dims; ++k) extent = std::max(extent, node.hi[k] - node.lo[k]);
+    if (!(extent > 0)) continue;  // a single particle: left to its neighbours below
+    const double spacing = extent / std::pow(static_cast<double>(node.count), 1.0 / dims);
     const double guess = spacing * std::pow(neighbours / unit_ball_volume(dims), 1.0 / dims);
     for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
       double& h = H[tree.order()[k]];
       if (!(h > 0)) h = guess;
     }
   }
+  // Particles alone in their leaf: the largest guess made (bisection shrinks it).
+  double fallback = 0;
+  for (double h : H) fallback = std::max(fallback, h);
+  for (double& h : H)
+    if (!(h > 0)) h = fallback > 0 ? fallback : 1.0;
 }
 
 // ---------------------------------------------------------------- density
@@ -280,6 +288,24 @@ struct CandidateSet {
 };
 
 constexpr double kCandidateFactor = 1.1;  // candidates are gathered this far beyond H
+
+// Whether positions taken relative to a group's centre (one nearest image per candidate)
+// give every pair's true nearest-image separation: the group's extent plus the reach
+// must stay below half the box along each periodic axis.
+bool fits_nearest_image(const Box& box, const TreeNode& group, double reach) {
+  if (!box.periodic) return true;
+  for (int k = 0; k < box.dimensions; ++k)
+    if (group.hi[k] - group.lo[k] + reach >= 0.5 * box.size[k]) return false;
+  return true;
+}
+
+// A kernel reaching more than half a periodic box would see a neighbour twice.
+bool kernel_fits_box(const Box& box, double support) {
+  if (!box.periodic) return true;
+  for (int k = 0; k < box.dimensions; ++k)
+    if (support >= 0.5 * box.size[k]) return false;
+  return true;
+}
 
 // Iterates H_i until the weighted neighbour number matches (Newton-Raphson on the kernel
 // mass, bracketed; bisection when Newton leaves the bracket). `gather(radius, list)`
@@ -373,24 +399,34 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
       double radius = 0;
       for (std::uint32_t i : members) radius = std::max(radius, kCandidateFactor * w.support[i]);
       const Vec3 leaf_centre = (leaf.lo + leaf.hi) * 0.5;
+      const bool relative = fits_nearest_image(box, leaf, radius);
       candidates.clear();
       w.near_box(leaf.lo, leaf.hi, radius, false, [&](std::uint32_t j) {
-        candidates.add(box.nearest_image(w.positions[j] - leaf_centre), j);
+        candidates.add(relative ? box.nearest_image(w.positions[j] - leaf_centre) : w.positions[j], j);
       });
       for (std::uint32_t i : members) {
         const Vec3 centre = w.positions[i];
-        const Vec3 offset = box.nearest_image(centre - leaf_centre);
+        const Vec3 offset = relative ? box.nearest_image(centre - leaf_centre) : centre;
         auto gather = [&](double r_max, std::vector<Neighbour>& list) {
           list.clear();
           const double r2_max = r_max * r_max;
           if (r_max <= radius) {
-            candidates.distances_from(offset);
-            for (std::size_t c = 0; c < candidates.size(); ++c)
-              if (candidates.r2[c] < r2_max) {
-                const std::uint32_t j = candidates.index[c];
-                list.push_back({j, std::sqrt(candidates.r2[c]), w.state[j].mass,
-                                Vec3{offset.x - candidates.x[c], offset.y - candidates.y[c], offset.z - candidates.z[c]}});
+            if (relative) {
+              candidates.distances_from(offset);
+              for (std::size_t c = 0; c < candidates.size(); ++c)
+                if (candidates.r2[c] < r2_max) {
+                  const std::uint32_t j = candidates.index[c];
+                  list.push_back({j, std::sqrt(candidates.r2[c]), w.state[j].mass,
+                                  Vec3{offset.x - candidates.x[c], offset.y - candidates.y[c],
+                                       offset.z - candidates.z[c]}});
+                }
+            } else {
+              for (std::uint32_t j : candidates.index) {
+                const Vec3 dx = box.nearest_image(centre - w.positions[j]);
+                const double r2 = norm2(dx);
+                if (r2 < r2_max) list.push_back({j, std::sqrt(r2), w.state[j].mass, dx});
               }
+            }
           } else {
             w.near_box(centre, centre, r_max, false, [&](std::uint32_t j) {
               const Vec3 dx = box.nearest_image(centre - w.positions[j]);
@@ -402,6 +438,14 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
         const double own_radius = kCandidateFactor * w.support[i];
         gather(own_radius, near);
         DensityResult r = converge_density(i, w, kernel, s, near, own_radius, gather);
+        if (r.converged && !kernel_fits_box(box, r.support)) {
+          auto ids = store.get<std::uint64_t>(store.core().id);
+          failure = format("gas particle ID %llu at (%g, %g, %g): the kernel (H = %g) is wider than half the periodic "
+                           "box along an axis, so a neighbour would count with several images; use more particles, "
+                           "a wider box or a smaller DesNumNgb",
+                           static_cast<unsigned long long>(ids[i]), centre.x, centre.y, centre.z, r.support);
+          return;
+        }
         if (!r.converged) {
           auto ids = store.get<std::uint64_t>(store.core().id);
           failure = format("smoothing length of gas particle ID %llu at (%g, %g, %g) did not converge (H = %g, "
@@ -514,14 +558,25 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
     const Vec3 leaf_centre = (leaf.lo + leaf.hi) * 0.5;
     cache.clear();
     near.clear();
+    // Symmetric reach: a neighbour's own H may exceed the members' (as far as the tree
+    // says); the relative positions need the group plus that reach inside half the box.
+    double widest = radius;
     w.near_box(leaf.lo, leaf.hi, radius, true, [&](std::uint32_t j) {
+      widest = std::max(widest, w.support[j]);
       cache.push_back(w.state[j]);
-      cache.back().position = box_.nearest_image(w.positions[j] - leaf_centre);
-      near.add(cache.back().position, j);
+      near.add(w.positions[j], j);
     });
+    const bool relative = fits_nearest_image(box_, leaf, widest);
+    for (std::size_t c = 0; c < cache.size(); ++c) {
+      const Vec3 p = relative ? box_.nearest_image(w.positions[near.index[c]] - leaf_centre) : w.positions[near.index[c]];
+      cache[c].position = p;
+      near.x[c] = p.x;
+      near.y[c] = p.y;
+      near.z[c] = p.z;
+    }
     for (std::uint32_t i : members) {
       sph::ForceState si = w.state[i];
-      si.position = box_.nearest_image(si.position - leaf_centre);
+      if (relative) si.position = box_.nearest_image(si.position - leaf_centre);
       const double gamma_factor = (gamma - 1) / std::pow(si.density, gamma - 1);
       const double support_i2 = si.support * si.support;
       Vec3 a{0, 0, 0};
@@ -529,11 +584,11 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
       int min_bin = kMaxTimeBin;
       near.distances_from(si.position);
       for (std::size_t c = 0; c < cache.size(); ++c) {
-        const double r2 = near.r2[c];
         const sph::ForceState& sj = cache[c];
+        const Vec3 dx = relative ? si.position - sj.position : box_.nearest_image(si.position - sj.position);
+        const double r2 = relative ? near.r2[c] : norm2(dx);
         if (r2 >= support_i2 && r2 >= sj.support * sj.support) continue;
         const std::uint32_t j = near.index[c];
-        const Vec3 dx = si.position - sj.position;
         if (j == i) continue;
         const double r = std::sqrt(r2);
         const double dW_i = r < si.support ? si.gradient_norm * kernel_.shape_derivative(r * si.inv_support) : 0.0;
@@ -558,8 +613,10 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
   auto ids = store.get<std::uint64_t>(store.core().id);
   for (std::size_t i : active)
     if (!std::isfinite(acc[i].x + acc[i].y + acc[i].z + rate[i]) || !(rho[i] > 0)) {
-      failure = format("gas particle ID %llu: non-finite force or density (rho = %g, H = %g)",
-                       static_cast<unsigned long long>(ids[i]), rho[i], H[i]);
+      failure = format("gas particle ID %llu: non-finite force or density (rho = %g, H = %g, P = %g, A = %g, "
+                       "dA/dt = %g, a = (%g, %g, %g))",
+                       static_cast<unsigned long long>(ids[i]), rho[i], H[i], w.state[i].pressure,
+                       store.get<double>(fields_.entropy)[i], rate[i], acc[i].x, acc[i].y, acc[i].z);
       break;
     }
   if (std::string first = comm_.first_nonempty(failure); !first.empty()) throw NumericalError(first);
@@ -578,19 +635,33 @@ int Hydro::max_bin(std::size_t i) const {
   return std::min(kMaxTimeBin, work_->min_neighbour_bin[i] + 2);
 }
 
-void Hydro::wake_neighbours(ParticleStore& store, Ticks now) {
+void Hydro::wake_neighbours(ParticleStore& store, const Timeline& timeline, Ticks now) {
   if (!settings_.limiter) return;
   Work& w = *work_;
   auto bins = store.get<std::int32_t>(store.core().time_bin);
   auto ends = store.get<std::int64_t>(store.core().step_end);
+  auto vticks = store.get<std::int64_t>(store.core().velocity_ticks);
+  auto vel = store.get<Vec3>(store.core().velocity);
+  auto acc = store.get<Vec3>(store.core().acceleration);
+  auto A = store.get<double>(fields_.entropy);
+  auto rate = store.get<double>(fields_.entropy_rate);
+  // The step of j is cut short to end at the first sync point of the allowed bin. Its
+  // first half-kick reached the middle of the old step; the part beyond the middle of the
+  // shortened step is taken back with the same (old) acceleration and entropy rate, so the
+  // closing half-kick at the new end spans a positive interval (Durier & Dalla Vecchia 2012).
   auto wake = [&](std::size_t j, int allowed) {
     if (bins[j] <= allowed || ends[j] <= now) return;
     const Ticks step = Timeline::step_ticks(allowed);
     const Ticks end = (now / step + 1) * step;
-    if (end < ends[j]) {
-      ends[j] = end;
-      bins[j] = allowed;
-    }
+    if (end >= ends[j]) return;
+    const Ticks begin = vticks[j] - Timeline::step_ticks(bins[j] - 1);
+    const Ticks middle = begin + (end - begin) / 2;
+    const double dt = timeline.time(middle) - timeline.time(vticks[j]);
+    vel[j] += acc[j] * dt;
+    A[j] += rate[j] * dt;
+    vticks[j] = middle;
+    ends[j] = end;
+    bins[j] = allowed;
   };
   // (owner index, allowed bin) for ghosts, per owner rank.
   struct Message {

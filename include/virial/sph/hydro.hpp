@@ -67,7 +67,7 @@ class Hydro {
   // Wakes inactive gas whose neighbours (the particles of the last force loop) now take
   // much smaller steps: their steps end early, at the first sync point the limiter
   // allows (Saitoh & Makino 2009). Collective.
-  void wake_neighbours(ParticleStore& store, Ticks now);
+  void wake_neighbours(ParticleStore& store, const Timeline& timeline, Ticks now);
 
   // Entropy kick over [t0, t1] for gas particle i, alongside the velocity kick.
   void kick(ParticleStore& store, std::size_t i, double dt) const;
