@@ -20,3 +20,8 @@ foreach(ranks 1 2 3)
 endforeach()
 
 add_subdirectory(regression)
+
+# docs/parameters.md is generated from the schema (`virial parameters`); this keeps it so.
+add_test(NAME parameters_doc_up_to_date
+         COMMAND ${CMAKE_COMMAND} -DVIRIAL=$<TARGET_FILE:virial> -DDOC=${PROJECT_SOURCE_DIR}/docs/parameters.md
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_parameters_doc.cmake)

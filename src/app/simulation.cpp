@@ -7,6 +7,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include <sys/resource.h>
+
 #include "virial/core/errors.hpp"
 #include "virial/core/log.hpp"
 #include "virial/integrate/output_times.hpp"
@@ -409,8 +411,12 @@ int Simulation::run(bool from_restart) {
     }
     if (comm_.broadcast(now - wall_last_restart_) > config_.restart_interval_s) write_restart();
   }
-  log::info(format("done: t = %.10g after %lld steps, %s", config_.time_max, static_cast<long long>(state_.step),
-                   duration_text(PhaseTimers::now() - wall_start_).c_str()));
+  struct rusage usage;
+  getrusage(RUSAGE_SELF, &usage);
+  const double peak_mb = comm_.max(static_cast<double>(usage.ru_maxrss) / 1024.0);  // ru_maxrss is in KiB on Linux
+  log::info(format("done: t = %.10g after %lld steps, %s; peak memory %.1f MB per rank (largest)", config_.time_max,
+                   static_cast<long long>(state_.step), duration_text(PhaseTimers::now() - wall_start_).c_str(),
+                   peak_mb));
   return 0;
 }
 

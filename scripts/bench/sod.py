@@ -1,0 +1,106 @@
+#!/usr/bin/env python3
+"""Sod benchmark of shared/bench/ (NL = 96, the peers' settings) for virial.
+
+Runs virial on the bench's ICs (make_sod.py) on 1 and 2 ranks, several times each, and
+for every kernel at its usual neighbour number; prints and writes (Markdown, CSV) the
+median wall time, steps, particle updates per second, L1(rho) of analyze_sod.py and peak
+memory, beside the peers' rows of shared/bench/README.md.
+
+    scripts/bench/sod.py [--nl 96] [--repeats 3] [--kernels cubic,quintic,...] [--out docs/bench]
+
+A benchmark, not a test: the machine is noisy; quote medians and ratios.
+"""
+import argparse
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "scripts"))
+from virial_analysis.sod import sod_errors  # noqa: E402
+from virial_analysis.tables import read_timings  # noqa: E402
+
+BENCH = REPO.parent / "shared" / "bench"
+DEFAULT_NEIGHBOURS = {"cubic": 48, "quintic": 114, "wendland2": 100, "wendland4": 200, "wendland6": 300}
+PEERS = [  # shared/bench/README.md, Sod NL = 96
+    ("GADGET-4", 1, 292, 247, 3.5e4, "59", 0.0277),
+    ("GADGET-4", 2, 171, 247, 6.0e4, "51 per rank", 0.0277),
+    ("SWIFT (gadget2 scheme)", 1, 36, 164, 2.2e5, "74", 0.0271),
+    ("SWIFT", 2, 40, 165, 2.0e5, "66 per rank", 0.0271),
+]
+
+
+def mpirun(ranks):
+    cmd = ["mpirun", "-np", str(ranks), "--oversubscribe"]
+    if os.geteuid() == 0:
+        cmd.insert(1, "--allow-run-as-root")
+    return cmd
+
+
+def run_once(virial, ic_base, work, ranks, kernel, neighbours):
+    out = Path(tempfile.mkdtemp(dir=work, prefix=f"{kernel}_np{ranks}_"))
+    params = out / "sod.param"
+    params.write_text("\n".join([
+        f"InitCondFile {ic_base}", f"OutputDir {out}", "TimeBegin 0", "TimeMax 0.2", "BoxSize 2 0.25 0.25",
+        "MaxSizeTimestep 0.01", "TimeBetSnapshot 0.2", "Physics hydro", f"SphKernel {kernel}",
+        f"DesNumNgb {neighbours}", "MaxNumNgbDeviation 1", "ArtBulkViscConst 0.8", "ArtViscSwitch balsara",
+        "CourantFac 0.1", "ErrTolIntAccuracy 0.025"]) + "\n")
+    start = time.monotonic()
+    proc = subprocess.run(mpirun(ranks) + [virial, str(params)], capture_output=True, text=True)
+    wall = time.monotonic() - start
+    if proc.returncode != 0:
+        raise RuntimeError(f"{kernel} np{ranks} failed:\n{proc.stderr[-2000:]}")
+    memory = float(re.search(r"peak memory ([0-9.]+) MB", proc.stdout).group(1))
+    timings = read_timings(out / "timings.csv")
+    l1 = sod_errors(out / "snapshot_001.hdf5")["main"]["L1_rho_part"]
+    return {"wall": wall, "steps": len(timings["step"]), "updates": float(timings["n_active"].sum()),
+            "loop": float(timings["wall"].sum()), "memory": memory, "l1": l1}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--nl", type=int, default=96)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--ranks", default="1,2")
+    parser.add_argument("--kernels", default=",".join(DEFAULT_NEIGHBOURS))
+    parser.add_argument("--virial", default=str(REPO / "build" / "virial"))
+    parser.add_argument("--out", default=str(REPO / "docs" / "bench"))
+    args = parser.parse_args()
+    out_dir = Path(args.out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(prefix="virial_bench_sod_"))
+    subprocess.run([sys.executable, str(BENCH / "make_sod.py"), str(args.nl)], cwd=work, check=True,
+                   capture_output=True)
+    ic_base = work / f"sod_{args.nl}_gadget"
+    rows = []
+    for kernel in args.kernels.split(","):
+        for ranks in (int(r) for r in args.ranks.split(",")):
+            runs = [run_once(args.virial, ic_base, work, ranks, kernel, DEFAULT_NEIGHBOURS[kernel])
+                    for _ in range(args.repeats)]
+            median = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+            row = {"kernel": kernel, "neighbours": DEFAULT_NEIGHBOURS[kernel], "ranks": ranks, **median,
+                   "rate": median["updates"] / median["wall"], "spread": max(r["wall"] for r in runs) /
+                   min(r["wall"] for r in runs)}
+            rows.append(row)
+            print(f"{kernel:10s} N_ngb {row['neighbours']:3d} np{ranks}: wall {row['wall']:7.1f} s  steps "
+                  f"{row['steps']:4d}  updates/s {row['rate']:.3g}  L1 {row['l1']:.4f}  peak {row['memory']:.0f} MB",
+                  flush=True)
+    lines = [f"| code | kernel (neighbours) | ranks | wall s (median of {args.repeats}) | steps | particle updates/s | "
+             "peak RSS MB | L1(rho) |", "|---|---|---|---|---|---|---|---|"]
+    for name, ranks, wall, steps, rate, memory, l1 in PEERS:
+        lines.append(f"| {name} | cubic (48) | {ranks} | {wall} | {steps} | {rate:.2g} | {memory} | {l1} |")
+    for r in rows:
+        lines.append(f"| virial | {r['kernel']} ({r['neighbours']}) | {r['ranks']} | {r['wall']:.1f} | {r['steps']} | "
+                     f"{r['rate']:.3g} | {r['memory']:.0f}{' per rank' if r['ranks'] > 1 else ''} | {r['l1']:.4f} |")
+    table = "\n".join(lines) + "\n"
+    (out_dir / f"sod_nl{args.nl}.md").write_text(table)
+    print(table)
+
+
+if __name__ == "__main__":
+    main()
