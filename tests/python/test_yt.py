@@ -237,7 +237,8 @@ def test_yt_opens_virial_snapshot(tmp_path):
 def test_yt_load_helper_opens_virial_shock_tube(tmp_path):
     """An elongated periodic box (BoxSize has 3 values): virial_analysis.yt_load passes the
     bounding box that yt's GADGET frontend cannot read from the file."""
-    snapshot, header = run_virial_hydro(tmp_path, ["sod", "--nl", "16"], "2 0.25 0.25")
+    # NL = 16 needs a cross-section of 1 (ybits 1) for the kernel to fit in half the box.
+    snapshot, header = run_virial_hydro(tmp_path, ["sod", "--nl", "16", "--ybits", "1"], "2 1 1")
     ds = yt_load(snapshot)
     assert_time_and_box(ds, header)
     assert_yt_matches_h5py(ds, [snapshot])
