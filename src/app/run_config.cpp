@@ -75,8 +75,6 @@ RunConfig make_run_config(ParameterSet& params) {
       if (!(size[k] > 0))
         params.report_at("BoxSize", "periodic boundaries need BoxSize > 0 along every axis in use; set "
                                     "PeriodicBoundariesOn 0 for open boundaries");
-  if (c.has("hydro") && params.text("ArtViscSwitch") == "cullen-dehnen")
-    params.report_at("ArtViscSwitch", "the Cullen & Dehnen switch is not available in this build yet; use balsara");
   for (const std::string effect : {"gravity", "conduction", "viscosity", "radiation", "mhd", "mixing"})
     if (c.has(effect))
       params.report_at("Physics", "the effect '" + effect + "' is not available in this build yet");

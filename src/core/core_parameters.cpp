@@ -200,6 +200,9 @@ void declare_hydro(ParameterSchema& schema) {
   schema.add(Key("InitGasTemp", KeyType::Real, hydro).by_default("0").at_least(0).unit("K")
                  .doc("when > 0: every gas particle starts at this temperature (neutral gas), "
                       "replacing the ICs' u"));
+  schema.add(Key("ArtBulkViscConstMin", KeyType::Real, hydro).by_default("0.02").at_least(0)
+                 .doc("with ArtViscSwitch cullen-dehnen: the floor of each particle's viscosity alpha "
+                      "(ArtBulkViscConst is its ceiling)"));
   schema.add(Key("TimestepLimiter", KeyType::Integer, hydro).by_default("1").in(0, 1)
                  .doc("1: no gas particle's step exceeds 4 times a neighbour's, and neighbours of "
                       "a particle whose step drops are woken (Saitoh & Makino 2009); 0: off (for tests)"));
@@ -232,7 +235,7 @@ void declare_ignored(ParameterSchema& schema) {
   schema.add_ignored("ErrTolThetaMax",
                      "GADGET-4's cap on the opening angle of the relative criterion; not used");
   schema.add_ignored("ActivePartFracForPMinsteadOfEwald", "GADGET-4 TreePM tuning; not used");
-  for (const char* key : {"ArtBulkViscConstMin", "ArtBulkViscConstMax", "ViscosityAlphaMin"})
+  for (const char* key : {"ArtBulkViscConstMax", "ViscosityAlphaMin"})
     schema.add_ignored(key, viscosity_limits);
   for (const char* key : {"CritOverDensity", "CritPhysDensity", "FactorSN", "FactorEVP",
                           "TempSupernova", "TempClouds", "MaxSfrTimescale", "SfrEfficiency",

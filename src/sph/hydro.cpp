@@ -21,6 +21,7 @@ HydroSettings HydroSettings::from_parameters(const ParameterSet& params) {
   s.neighbours = params.real_or("DesNumNgb", default_neighbour_number(s.kernel, s.dimensions));
   s.neighbour_deviation = params.real("MaxNumNgbDeviation");
   s.viscosity_alpha = params.real("ArtBulkViscConst");
+  s.viscosity_alpha_min = params.real("ArtBulkViscConstMin");
   const std::string sw = params.text("ArtViscSwitch");
   s.viscosity_switch = sw == "none" ? ViscositySwitch::None
                        : sw == "balsara" ? ViscositySwitch::Balsara
@@ -502,7 +503,9 @@ void Hydro::start(ParticleStore& store, const HilbertMapping& mapping, const Tim
     u[i] = std::max(u[i], settings_.min_energy);
     A[i] = (settings_.gamma - 1) * u[i] / std::pow(rho[i], settings_.gamma - 1);
     rate[i] = 0;
-    alpha[i] = settings_.viscosity_alpha;
+    // The Cullen & Dehnen switch starts low and rises where the flow converges.
+    alpha[i] = settings_.viscosity_switch == ViscositySwitch::CullenDehnen ? settings_.viscosity_alpha_min
+                                                                             : settings_.viscosity_alpha;
   }
 }
 
@@ -524,12 +527,23 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
   auto grad_h = store.get<double>(fields_.grad_h);
   auto div_v = store.get<double>(fields_.div_v);
   auto curl_v = store.get<double>(fields_.curl_v);
+  auto alpha = store.get<double>(fields_.alpha);
+  auto signal = store.get<double>(fields_.signal_speed);
+  auto bins = store.get<std::int32_t>(store.core().time_bin);
   for (std::size_t i : active) {
-    H[i] = results[i].support;
-    rho[i] = results[i].density;
-    grad_h[i] = results[i].grad_h;
-    div_v[i] = results[i].div_v;
-    curl_v[i] = results[i].curl_v;
+    const DensityResult& r = results[i];
+    if (settings_.viscosity_switch == ViscositySwitch::CullenDehnen) {
+      // The step that just ended is how long ago div v was last measured.
+      const double dt = bins[i] < kMaxTimeBin ? timeline.step_time(bins[i]) : 0.0;
+      alpha[i] = sph::cullen_dehnen_alpha(alpha[i], div_v[i], r.div_v, r.curl_v, w.state[i].sound_speed,
+                                          signal[i], r.support, dt, settings_.viscosity_alpha,
+                                          settings_.viscosity_alpha_min);
+    }
+    H[i] = r.support;
+    rho[i] = r.density;
+    grad_h[i] = r.grad_h;
+    div_v[i] = r.div_v;
+    curl_v[i] = r.curl_v;
   }
   double t1 = PhaseTimers::now();
   if (density_seconds) *density_seconds += t1 - t0;
@@ -541,7 +555,6 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
 
   auto acc = store.get<Vec3>(store.core().acceleration);
   auto rate = store.get<double>(fields_.entropy_rate);
-  auto signal = store.get<double>(fields_.signal_speed);
   w.min_neighbour_bin.assign(w.local, kMaxTimeBin);
   w.pair_particles.clear();
   w.pair_offsets.assign(1, 0);

@@ -2,6 +2,7 @@
 // paper's equations (SWIFT's runner_iact idea). i is the particle being updated, j its
 // neighbour; dx = x_i - x_j (nearest image), r = |dx|.
 #pragma once
+#include <algorithm>
 #include <cmath>
 
 #include "virial/core/vec3.hpp"
@@ -55,6 +56,33 @@ inline PairForce pair_force(const ForceState& i, const ForceState& j, const Vec3
 inline double balsara_factor(double div_v, double curl_v, double sound_speed, double support) {
   const double a = std::abs(div_v);
   return a / (a + curl_v + 1e-4 * sound_speed / (0.5 * support));
+}
+
+// Cullen & Dehnen (2010) time-dependent viscosity, their eqs. 11-15 with h the support
+// radius: the shock indicator A = xi max(-d(div v)/dt, 0) with xi a Balsara-type limiter
+// (div v)^2 / ((div v)^2 + |curl v|^2 + (1e-4 c/h)^2) (CD10's xi uses the traceless shear
+// tensor; |curl v| is the estimate available here); alpha_loc = alpha_max h^2 A /
+// (v_sig^2 + h^2 A); alpha jumps up to alpha_loc, or decays towards it on the time
+// tau = h / (2 l v_sig), l = 0.05, integrated exactly over the step dt; floor alpha_min.
+inline double cullen_dehnen_alpha(double alpha, double div_old, double div_new, double curl, double sound_speed,
+                                  double signal, double support, double dt, double alpha_max, double alpha_min) {
+  if (!(dt > 0)) return std::max(alpha, alpha_min);
+  const double d_div_dt = (div_new - div_old) / dt;
+  const double div2 = div_new * div_new;
+  const double floor = 1e-4 * sound_speed / support;
+  const double xi = div2 / (div2 + curl * curl + floor * floor + 1e-300);
+  const double indicator = xi * (d_div_dt < 0 ? -d_div_dt : 0.0);
+  const double h2a = support * support * indicator;
+  const double v2 = signal * signal;
+  const double alpha_loc = h2a > 0 ? alpha_max * h2a / (v2 + h2a) : 0.0;
+  double next = alpha;
+  if (alpha < alpha_loc) {
+    next = alpha_loc;
+  } else if (signal > 0) {
+    const double tau = support / (2.0 * 0.05 * signal);
+    next = alpha_loc + (alpha - alpha_loc) * std::exp(-dt / tau);
+  }
+  return std::max(next, alpha_min);
 }
 
 }  // namespace virial::sph
