@@ -202,3 +202,50 @@ TEST(Hydro, PairForcesConserveMomentum) {
   ASSERT_GT(p[3], 0);
   EXPECT_LT(std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / p[3], 1e-12);
 }
+
+TEST(Hydro, UniformLatticeHasUnitDensityAndNoForce) {
+  // 16^3 lattice in the periodic unit cube, rho = 1: the density to 1e-3 with the smooth
+  // kernels at their usual neighbour numbers, and no net pressure force (to round-off).
+  // (The cubic spline at 48 neighbours sums to 1.004 on a cubic lattice: the lattice's
+  // discreteness, not an error of the loop; test_kernels checks that value exactly.)
+  for (KernelType type : {KernelType::Quintic, KernelType::Wendland4, KernelType::Wendland6}) {
+    HydroSettings settings;
+    settings.kernel = type;
+    settings.neighbours = default_neighbour_number(type, 3);
+    // Tight: the run stops iterating H as soon as it is within the deviation, so a loose
+    // tolerance leaves lattice particles with slightly different H, hence small forces.
+    settings.neighbour_deviation = 1e-9;
+    Scene s(settings);
+    const int n = 16;
+    if (s.comm.is_root()) {
+      s.store.resize(n * n * n, n * n * n);
+      auto pos = s.store.get<Vec3>(s.store.core().position);
+      auto mass = s.store.get<double>(s.store.core().mass);
+      auto ids = s.store.get<std::uint64_t>(s.store.core().id);
+      auto u = s.store.get<double>(s.store.core().internal_energy);
+      for (int i = 0, k = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+          for (int l = 0; l < n; ++l, ++k) {
+            pos[k] = {(i + 0.5) / n, (j + 0.5) / n, (l + 0.5) / n};
+            mass[k] = 1.0 / (n * n * n);
+            ids[k] = k + 1;
+            u[k] = 1.5;
+          }
+      for (auto& c : s.store.get<double>(s.store.core().cost)) c = 1;
+    }
+    s.start();
+    s.forces();
+    auto rho = s.store.get<double>(s.hydro->fields().density);
+    auto acc = s.store.get<Vec3>(s.store.core().acceleration);
+    double worst_rho = 0, worst_acc = 0;
+    for (std::size_t i = 0; i < s.store.gas_count(); ++i) {
+      worst_rho = std::max(worst_rho, std::abs(rho[i] - 1.0));
+      worst_acc = std::max(worst_acc, norm(acc[i]));
+    }
+    worst_rho = s.comm.max(worst_rho);
+    worst_acc = s.comm.max(worst_acc);
+    EXPECT_LT(worst_rho, 1e-3) << kernel_name(type);
+    // The force scale is P / (rho H) ~ 1 / 0.2: round-off is ~1e-15 of it.
+    EXPECT_LT(worst_acc, 1e-11) << kernel_name(type);
+  }
+}
