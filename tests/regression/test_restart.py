@@ -1,5 +1,6 @@
 """Restarts continue exactly: a free-streaming run stopped by SIGTERM (sent to every
-rank, as Slurm does) or by a `stop` file, then continued with RESTARTFLAG 1, writes
+rank, as Slurm does), by SIGUSR1 sent to mpirun (which forwards it), by a `stop` file or
+by TimeLimitCPU, then continued with RESTARTFLAG 1, writes
 snapshots and energy.csv identical byte for byte to a run that was never stopped. A
 restart on another rank count is refused with a clear message."""
 import filecmp
@@ -17,14 +18,14 @@ make_cloud(work / "cloud.hdf5", n=20000, seed=3)
 snapshots = [f"snapshot_{k:03d}.hdf5" for k in range(11)]
 
 
-def setup(name):
+def setup(name, **extra):
     """A run folder with the ICs and a parameter file using relative paths, so that
     runs in different folders write identical /Parameters."""
     folder = work / name
     folder.mkdir()
     os.link(work / "cloud.hdf5", folder / "cloud.hdf5")
     write_params(folder / "run.param", free_streaming_params("cloud", "out", MaxSizeTimestep=1 / 1024,
-                                                             TimeBetSnapshot=0.1, TimeBetStatistics=0.05))
+                                                             TimeBetSnapshot=0.1, TimeBetStatistics=0.05, **extra))
     return folder
 
 
@@ -92,6 +93,38 @@ for ranks in (2, 3):
     checks.check(not (stop_file / "out" / "stop").exists(), f"np{ranks}: the stop file was left behind")
     run(["run.param", "1"], ranks=ranks, cwd=stop_file)
     compare(reference, stop_file, f"np{ranks} stop file")
+
+# SIGUSR1 to mpirun, which forwards it to the ranks (what `scancel --signal=USR1` does).
+reference = work / "reference_np2"
+usr1 = setup("sigusr1_np2")
+process = start(usr1, 2)
+if checks.check(wait_for(usr1 / "out" / "snapshot_003.hdf5", process), "SIGUSR1: no snapshot 3"):
+    process.send_signal(signal.SIGUSR1)
+out, err = process.communicate(timeout=300)
+checks.check(process.returncode == 0 and "restart files written" in out, f"SIGUSR1 ignored: {err[-1000:]}")
+run(["run.param", "1"], ranks=2, cwd=usr1)
+compare(reference, usr1, "np2 SIGUSR1")
+
+# TimeLimitCPU: the run stops by itself before the limit (the parameter differs from
+# the reference's, so only the particle data are compared, not /Parameters).
+limited = setup("timelimit_np2", TimeLimitCPU=3.0)
+proc = run(["run.param"], ranks=2, cwd=limited)
+checks.check("TimeLimitCPU nearly reached" in proc.stdout, "TimeLimitCPU did not stop the run")
+checks.check(not (limited / "out" / "snapshot_010.hdf5").exists(), "the TimeLimitCPU run finished anyway")
+# Each continuation stops again at the limit, as a job chain would: resubmit until done.
+for attempt in range(60):
+    if (limited / "out" / "snapshot_010.hdf5").exists():
+        break
+    run(["run.param", "1"], ranks=2, cwd=limited)
+checks.check((limited / "out" / "snapshot_010.hdf5").exists(), "TimeLimitCPU chain did not finish")
+print(f"TimeLimitCPU: finished after {attempt} continuations")
+import numpy as np  # noqa: E402
+from harness import by_id, read_snapshot  # noqa: E402
+for name in snapshots:
+    a, b = by_id(read_snapshot(reference / "out" / name)), by_id(read_snapshot(limited / "out" / name))
+    for t in a:
+        for field in a[t]:
+            checks.check(np.array_equal(a[t][field], b[t][field]), f"TimeLimitCPU: {name} type {t} {field} differs")
 
 # Another rank count: a clear error, nothing overwritten.
 before = sorted(p.name for p in (work / "stopfile_np3" / "out").iterdir())
