@@ -246,6 +246,7 @@ void guess_smoothing_lengths(std::span<double> H, const Octree& tree, double nei
 struct DensityResult {
   double support, density, grad_h, div_v, curl_v;
   bool converged;
+  bool uncovered = false;  // H went beyond the reach the ghosts cover: import wider, start again
 };
 
 struct Neighbour {
@@ -313,7 +314,7 @@ bool kernel_fits_box(const Box& box, double support) {
 // fills the neighbours within a radius; it is called again only when H outgrows it.
 template <class Gather>
 DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel& kernel, const HydroSettings& s,
-                               std::vector<Neighbour>& near, double radius, Gather&& gather) {
+                               std::vector<Neighbour>& near, double radius, double coverage, Gather&& gather) {
   const int d = s.dimensions;
   const double ball = unit_ball_volume(d);
   const double mass_i = w.state[i].mass;
@@ -325,6 +326,11 @@ DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel
   double drho_dH = 0, div = 0;
   Vec3 curl{0, 0, 0};
   for (int iteration = 0; iteration < 100; ++iteration) {
+    if (H > coverage) {  // the neighbours out there are not all here: no evaluation, ask for more
+      out.support = H;
+      out.uncovered = true;
+      return out;
+    }
     if (H > radius) {
       radius = kCandidateFactor * H;
       gather(radius, near);
@@ -365,10 +371,10 @@ DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel
     const double g = volume * rho - s.neighbours * mass_i;
     const double dg = ball * (d * std::pow(H, d - 1) * rho + std::pow(H, d) * drho_dH);
     double next = dg > 0 ? H - g / dg : -1;
-    if (!(next > lo && next < hi)) {
-      if (std::isfinite(hi)) next = lo > 0 ? 0.5 * (lo + hi) : 0.5 * hi;
-      else next = H * 1.5;
-    }
+    // Newton from a poor guess can leap far (a kernel 4 times too wide gathers 64 times the
+    // neighbours); a step changes H by at most a factor 2, and stays inside the bracket.
+    next = std::clamp(next, 0.5 * H, 2.0 * H);
+    if (!(next > lo && next < hi)) next = std::isfinite(hi) ? (lo > 0 ? 0.5 * (lo + hi) : 0.5 * hi) : 2.0 * H;
     H = next;
   }
   if (!out.converged) return out;
@@ -438,7 +444,17 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
         };
         const double own_radius = kCandidateFactor * w.support[i];
         gather(own_radius, near);
-        DensityResult r = converge_density(i, w, kernel, s, near, own_radius, gather);
+        // On one rank every neighbour is here; on more, up to the region's reach.
+        const double coverage = comm.size() > 1 && !w.regions.empty() ? w.regions[w.region_of[i]].reach
+                                                                       : std::numeric_limits<double>::infinity();
+        DensityResult r = converge_density(i, w, kernel, s, near, own_radius, coverage, gather);
+        if (r.uncovered) {
+          // Widen this region's reach and start again after a wider import, from the same
+          // H: the particle then follows the path it would take on one rank.
+          reach[i] = kReachMargin * r.support;
+          local_uncovered = true;
+          continue;
+        }
         if (r.converged && !kernel_fits_box(box, r.support)) {
           auto ids = store.get<std::uint64_t>(store.core().id);
           failure = format("gas particle ID %llu at (%g, %g, %g): the kernel (H = %g) is wider than half the periodic "
@@ -454,14 +470,6 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
                            static_cast<unsigned long long>(ids[i]), centre.x, centre.y, centre.z, r.support,
                            r.density);
           return;
-        }
-        const double covered = w.regions.empty() ? 0 : w.regions[w.region_of[i]].reach;
-        if (comm.size() > 1 && r.support > covered) {
-          // Widen this region's reach and try again after a wider import.
-          reach[i] = kReachMargin * r.support;
-          w.support[i] = r.support;
-          local_uncovered = true;
-          continue;
         }
         results[i] = r;
         todo[i] = 0;
