@@ -1,0 +1,199 @@
+#include "virial/gravity/gravity.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "essential_tree.hpp"
+#include "virial/core/errors.hpp"
+#include "virial/core/log.hpp"
+#include "virial/core/units.hpp"
+#include "walk_tree.hpp"
+
+namespace virial {
+
+namespace {
+constexpr int kMaxSofteningClasses = 64;  // SofteningComovingClass0 .. 63 are looked for
+}
+
+GravitySettings GravitySettings::from_parameters(const ParameterSet& params) {
+  GravitySettings s;
+  s.criterion = params.integer("TypeOfOpeningCriterion") == 0 ? OpeningCriterion::Geometric
+                                                               : OpeningCriterion::Relative;
+  s.theta = params.real("ErrTolTheta");
+  s.force_accuracy = params.real("ErrTolForceAcc");
+  s.integration_accuracy = params.real("ErrTolIntAccuracy");
+  s.gravity_constant = Units::from_parameters(params).gravity_internal;
+  for (int k = 0; k < kMaxSofteningClasses; ++k) {
+    const std::string key = "SofteningComovingClass" + std::to_string(k);
+    if (!params.has(key)) continue;
+    if (s.softening_comoving.size() <= static_cast<std::size_t>(k)) s.softening_comoving.resize(k + 1, -1.0);
+    s.softening_comoving[k] = params.real(key);
+  }
+  s.softening_max_physical.assign(s.softening_comoving.size(), -1.0);
+  for (std::size_t k = 0; k < s.softening_comoving.size(); ++k)
+    s.softening_max_physical[k] =
+        params.real_or("SofteningMaxPhysClass" + std::to_string(k), s.softening_comoving[k]);
+  for (int t = 0; t < kParticleTypes; ++t)
+    s.class_of_type[t] = static_cast<int>(params.integer("SofteningClassOfPartType" + std::to_string(t)));
+  s.comoving = params.integer("ComovingIntegrationOn") != 0;
+  s.output_potential = params.integer("OutputPotential") != 0;
+  s.output_acceleration = params.integer("OutputAcceleration") != 0;
+  return s;
+}
+
+struct Gravity::Work {
+  gravity::EssentialTree tree;
+  std::vector<double> supports;
+  std::vector<gravity::Target> targets;
+  std::vector<std::int32_t> target_of_local;
+  std::vector<gravity::Pull> pulls;
+  std::vector<std::int32_t> stack;
+};
+
+Gravity::Gravity(const GravitySettings& settings, const Communicator& comm, const Box& box, ParticleStore& store)
+    : settings_(settings), comm_(comm), box_(box), work_(std::make_unique<Work>()) {
+  using namespace field_flags;
+  const auto all = FieldScope::AllParticles;
+  fields_.acceleration = store.add_field({"Acceleration", FieldType::Vec3, all,
+                                          state | (settings.output_acceleration ? snapshot : 0u),
+                                          "internal acceleration",
+                                          "gravitational acceleration at the particle's last force computation"});
+  fields_.potential = store.add_field({"Potential", FieldType::Float64, all,
+                                       state | (settings.output_potential ? snapshot : 0u),
+                                       "internal energy per mass",
+                                       "softened gravitational potential without the self term"});
+  if (box.periodic)
+    log::info("gravity: open boundaries; the periodic images are not included (no Ewald or PM correction yet)");
+}
+
+Gravity::~Gravity() = default;
+
+double Gravity::softening_of_type(int type) const {
+  const int k = settings_.class_of_type.at(type);
+  const double comoving = settings_.softening_comoving.at(k);
+  if (!settings_.comoving) return comoving;
+  return std::min(comoving, settings_.softening_max_physical.at(k) / scale_factor_);
+}
+
+void Gravity::set_scale_factor(double a) { scale_factor_ = a; }
+
+void Gravity::check_softenings(const ParticleStore& store) const {
+  std::vector<int> present(kParticleTypes, 0);
+  for (std::int32_t t : store.get<std::int32_t>(store.core().type)) present.at(t) = 1;
+  comm_.max_in_place(std::span<int>(present));
+  std::string problems;
+  for (int t = 0; t < kParticleTypes; ++t) {
+    if (!present[t]) continue;
+    const int k = settings_.class_of_type[t];
+    if (k < 0 || static_cast<std::size_t>(k) >= settings_.softening_comoving.size() ||
+        settings_.softening_comoving[k] < 0)
+      problems += format("%sparticles of type %d use softening class %d (SofteningClassOfPartType%d), but "
+                         "SofteningComovingClass%d is not given; add it (Plummer-equivalent softening, internal "
+                         "length) to the parameter file",
+                         problems.empty() ? "" : "\n", t, k, t, k);
+  }
+  // Every rank sees the same global types, so every rank throws the same message.
+  if (!problems.empty()) throw ConfigError(problems);
+}
+
+void Gravity::compute(ParticleStore& store, std::span<const std::size_t> active, const HilbertMapping& mapping,
+                      bool first_step) {
+  run(store, active, mapping, first_step, false);
+}
+
+void Gravity::compute_potential(ParticleStore& store, const HilbertMapping& mapping) {
+  std::vector<std::size_t> all(store.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  run(store, all, mapping, false, true);
+}
+
+void Gravity::run(ParticleStore& store, std::span<const std::size_t> targets, const HilbertMapping& mapping,
+                  bool first_step, bool potential_only) {
+  check_softenings(store);
+  Work& w = *work_;
+  const auto& core = store.core();
+  auto pos = store.get<Vec3>(core.position);
+  auto mass = store.get<double>(core.mass);
+  auto type = store.get<std::int32_t>(core.type);
+  auto ids = store.get<std::uint64_t>(core.id);
+  auto old_acc = store.get<Vec3>(fields_.acceleration);
+  const std::size_t n = store.size();
+  const double G = settings_.gravity_constant;
+
+  w.supports.resize(n);
+  for (std::size_t i = 0; i < n; ++i) w.supports[i] = kSplineSupportPerSoftening * softening_of_type(type[i]);
+  w.tree.build(comm_, pos, mass, w.supports, ids, mapping, settings_.leaf_size);
+
+  // The relative criterion's limit per target: ErrTolForceAcc |a_old| / G.
+  const auto accel_limit = [&](const Vec3& a_old) { return settings_.force_accuracy * norm(a_old) / G; };
+  w.targets.resize(targets.size());
+  w.target_of_local.assign(n, -1);
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    const std::size_t i = targets[k];
+    w.targets[k] = {pos[i], w.supports[i], accel_limit(old_acc[i]), static_cast<std::uint32_t>(i)};
+    w.target_of_local[i] = static_cast<std::int32_t>(k);
+  }
+  w.pulls.assign(targets.size(), {});
+
+  statistics_ = {};
+  statistics_.targets = targets.size();
+  const auto pass = [&](const gravity::Criterion& criterion) {
+    w.tree.import(comm_, w.tree.regions(w.targets, w.target_of_local), criterion);
+    gravity::WalkCounts counts;
+    for (std::size_t k = 0; k < w.targets.size(); ++k)
+      w.pulls[k] = gravity::walk(w.tree.tree(), w.targets[k], criterion, counts, w.stack);
+    statistics_.node_interactions += counts.nodes;
+    statistics_.particle_interactions += counts.particles;
+    statistics_.unresolved_openings += counts.unresolved;
+    const auto& exchange = w.tree.counts();
+    statistics_.top_nodes = exchange.top_nodes;
+    statistics_.imported_nodes += exchange.imported_nodes;
+    statistics_.imported_particles += exchange.imported_particles;
+    statistics_.exported_nodes += exchange.exported_nodes;
+    statistics_.exported_particles += exchange.exported_particles;
+  };
+  gravity::Criterion geometric{false, settings_.theta * settings_.theta, settings_.quadrupole};
+  if (settings_.criterion == OpeningCriterion::Relative) {
+    if (first_step) {
+      // No old acceleration yet: a geometric pass first, then the relative criterion
+      // with its result, as GADGET does in its first step.
+      pass(geometric);
+      for (std::size_t k = 0; k < w.targets.size(); ++k) w.targets[k].accel_limit = accel_limit(w.pulls[k].acc * G);
+    }
+    gravity::Criterion relative = geometric;
+    relative.relative = true;
+    pass(relative);
+  } else {
+    pass(geometric);
+  }
+
+  auto potential = store.get<double>(fields_.potential);
+  auto gravity_acc = store.get<Vec3>(fields_.acceleration);
+  auto total_acc = store.get<Vec3>(core.acceleration);
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    const std::size_t i = targets[k];
+    potential[i] = G * w.pulls[k].pot;
+    if (potential_only) continue;
+    const Vec3 a = w.pulls[k].acc * G;
+    gravity_acc[i] = a;
+    total_acc[i] += a;
+  }
+}
+
+double Gravity::timestep(const ParticleStore& store, std::size_t i) const {
+  const double a = norm(store.get<Vec3>(store.core().acceleration)[i]);
+  const double eps = softening_of_type(store.get<std::int32_t>(store.core().type)[i]);
+  if (!(a > 0)) return std::numeric_limits<double>::infinity();
+  return std::sqrt(2 * settings_.integration_accuracy * eps / a);
+}
+
+double Gravity::potential_energy(const ParticleStore& store) const {
+  auto mass = store.get<double>(store.core().mass);
+  auto potential = store.get<double>(fields_.potential);
+  double sum = 0;
+  for (std::size_t i = 0; i < store.size(); ++i) sum += 0.5 * mass[i] * potential[i];
+  return sum;
+}
+
+}  // namespace virial
