@@ -75,7 +75,7 @@ RunConfig make_run_config(ParameterSet& params) {
       if (!(size[k] > 0))
         params.report_at("BoxSize", "periodic boundaries need BoxSize > 0 along every axis in use; set "
                                     "PeriodicBoundariesOn 0 for open boundaries");
-  for (const std::string effect : {"gravity", "conduction", "viscosity", "radiation", "mhd", "mixing"})
+  for (const std::string effect : {"conduction", "viscosity", "radiation", "mhd", "mixing"})
     if (c.has(effect))
       params.report_at("Physics", "the effect '" + effect + "' is not available in this build yet");
   return c;

@@ -51,6 +51,8 @@ Simulation::Simulation(const Communicator& comm, ParameterSet params)
   phase_io_ = timers_.declare("io");
   snapshot_times_ = snapshot_times(params_);
   if (config_.has("hydro")) hydro_ = std::make_unique<Hydro>(HydroSettings::from_parameters(params_), comm_, config_.box, store_);
+  if (config_.has("gravity"))
+    gravity_ = std::make_unique<Gravity>(GravitySettings::from_parameters(params_), comm_, config_.box, store_);
   if (config_.files_per_snapshot > comm_.size())
     throw ConfigError(format("%s: NumFilesPerSnapshot %d is more than the %d ranks; use at most one file per rank",
                              params_.file().c_str(), config_.files_per_snapshot, comm_.size()));
@@ -80,7 +82,7 @@ void Simulation::start_fresh() {
   }
   std::vector<std::size_t> all(store_.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-  compute_forces(all);
+  compute_forces(all, true);
   kick_and_new_steps(all, true);
 }
 
@@ -138,6 +140,7 @@ void Simulation::open_tables(bool from_restart) {
 double Simulation::step_length(std::size_t i) const {
   double step = config_.max_step;
   if (hydro_ && i < store_.gas_count()) step = std::min(step, hydro_->courant_step(store_, i));
+  if (gravity_) step = std::min(step, gravity_->timestep(store_, i));
   return step;
 }
 
@@ -165,10 +168,14 @@ std::span<const std::size_t> Simulation::gas_part(const std::vector<std::size_t>
   return {active.data(), static_cast<std::size_t>(end - active.begin())};
 }
 
-void Simulation::compute_forces(const std::vector<std::size_t>& active) {
+void Simulation::compute_forces(const std::vector<std::size_t>& active, bool first_step) {
   // The effects of Physics add their accelerations here (gravity, hydro, modules).
   auto acc = store_.get<Vec3>(store_.core().acceleration);
   for (std::size_t i : active) acc[i] = {0, 0, 0};
+  if (gravity_) {
+    ScopedPhase timing(timers_, phase_gravity_);
+    gravity_->compute(store_, active, domain_.mapping(), first_step);
+  }
   if (hydro_) {
     double density_seconds = 0, force_seconds = 0;
     hydro_->compute(store_, gas_part(active, store_.gas_count()), domain_.mapping(), timeline_, state_.ti_current,
@@ -285,6 +292,11 @@ void Simulation::write_statistics() {
     sums[4] += mass[i] * vel[i].y;
     sums[5] += mass[i] * vel[i].z;
   }
+  if (gravity_) {
+    // The potential of every particle at this time (inactive ones included): one walk.
+    gravity_->compute_potential(store_, domain_.mapping());
+    sums[2] = gravity_->potential_energy(store_);
+  }
   if (hydro_) sums[1] = hydro_->thermal_energy(store_, timeline_, now);
   else
     for (std::size_t i = 0; i < store_.gas_count(); ++i) sums[1] += mass[i] * u[i];
@@ -382,7 +394,7 @@ int Simulation::run(bool from_restart) {
       state_.work_since_decomposition = 0;
     }
     const std::vector<std::size_t> active = active_particles();
-    compute_forces(active);
+    compute_forces(active, false);
     kick_and_new_steps(active, false);
     ++state_.step;
     if (timeline_.time(state_.ti_current) >= state_.next_statistics_time || state_.ti_current == kTimeBase) {

@@ -168,7 +168,8 @@ bool Domain::decompose(ParticleStore& store, double tolerance) {
   if (!keep_mapping) update_mapping(store);
   compute_keys(store);
   if (keep_mapping && still_balanced(store, tolerance)) return false;
-  if (keep_mapping) update_mapping(store);
+  // The mapping changes only when particles leave its cube, never because of the load
+  // balance: the trees built from it (and so the forces) do not depend on the rank count.
   split_key_range(store);
   exchange(store);
   sort_by_key(store);

@@ -13,6 +13,7 @@
 #include "virial/core/timers.hpp"
 #include "virial/core/units.hpp"
 #include "virial/domain/domain.hpp"
+#include "virial/gravity/gravity.hpp"
 #include "virial/integrate/timeline.hpp"
 #include "virial/sph/hydro.hpp"
 
@@ -47,7 +48,7 @@ class Simulation {
   Ticks next_sync_point() const;
   std::vector<std::size_t> active_particles() const;
   static std::span<const std::size_t> gas_part(const std::vector<std::size_t>& active, std::size_t gas_count);
-  void compute_forces(const std::vector<std::size_t>& active);
+  void compute_forces(const std::vector<std::size_t>& active, bool first_step);
   // Closes the old step and opens a new one for the active particles (the two half-kicks).
   void kick_and_new_steps(const std::vector<std::size_t>& active, bool first_step);
   void drift_to(Ticks ti_next);
@@ -68,7 +69,8 @@ class Simulation {
   Domain domain_;
   Timeline timeline_;
   PhaseTimers timers_;
-  std::unique_ptr<Hydro> hydro_;  // present when Physics names hydro
+  std::unique_ptr<Hydro> hydro_;      // present when Physics names hydro
+  std::unique_ptr<Gravity> gravity_;  // present when Physics names gravity
   std::vector<double> snapshot_times_;
   State state_;
   std::uint64_t total_particles_ = 0;
