@@ -37,16 +37,6 @@ class Octree {
   // Records the largest support radius per node, for searches that need r < max(H_i, H_j).
   void set_max_support(std::span<const double> support);
 
-  // Calls visit(j, separation, r2) for every particle j with |x_j - centre| < radius;
-  // separation = x_centre - x_j (nearest image).
-  template <class Visit>
-  void for_each_within(const Vec3& centre, double radius, Visit&& visit) const;
-
-  // Calls visit(j, separation, r2) for every j with r < max(radius, support[j]), the
-  // neighbours a symmetric SPH force needs. Needs set_max_support first.
-  template <class Visit>
-  void for_each_symmetric(const Vec3& centre, double radius, std::span<const double> support, Visit&& visit) const;
-
   // Calls visit(j) for every particle j closer to the box [lo, hi] than
   // max(radius, support[j]) (support may be null: radius alone). Needs
   // set_max_support when support is given. A batch of particles that share a leaf
@@ -54,8 +44,6 @@ class Octree {
   template <class Visit>
   void for_each_near_box(const Vec3& lo, const Vec3& hi, double radius, const double* support, Visit&& visit) const;
 
-  // Smallest distance squared from a point to a node's box (nearest image).
-  double distance2_to_node(const Vec3& p, const TreeNode& node) const;
   // Smallest distance squared between two boxes (nearest image).
   inline double distance2_between(const Vec3& lo_a, const Vec3& hi_a, const Vec3& lo_b, const Vec3& hi_b) const;
   const Box& box() const { return box_; }
@@ -73,22 +61,6 @@ class Octree {
 
 // ---------------------------------------------------------------- inline walks
 
-inline double Octree::distance2_to_node(const Vec3& p, const TreeNode& node) const {
-  double d2 = 0;
-  for (int k = 0; k < 3; ++k) {
-    double centre = 0.5 * (node.lo[k] + node.hi[k]), half = 0.5 * (node.hi[k] - node.lo[k]);
-    double d = p[k] - centre;
-    if (box_.periodic && k < box_.dimensions) {
-      double l = box_.size[k];
-      if (d > 0.5 * l) d -= l;
-      else if (d < -0.5 * l) d += l;
-    }
-    double excess = (d < 0 ? -d : d) - half;
-    if (excess > 0) d2 += excess * excess;
-  }
-  return d2;
-}
-
 inline double Octree::distance2_between(const Vec3& lo_a, const Vec3& hi_a, const Vec3& lo_b,
                                        const Vec3& hi_b) const {
   double d2 = 0;
@@ -103,53 +75,6 @@ inline double Octree::distance2_between(const Vec3& lo_a, const Vec3& hi_a, cons
     if (excess > 0) d2 += excess * excess;
   }
   return d2;
-}
-
-template <class Visit>
-void Octree::for_each_within(const Vec3& centre, double radius, Visit&& visit) const {
-  if (nodes_.empty()) return;
-  const double r2_max = radius * radius;
-  std::int32_t stack[256];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const TreeNode& node = nodes_[stack[--top]];
-    if (distance2_to_node(centre, node) >= r2_max) continue;
-    if (node.is_leaf()) {
-      for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
-        Vec3 d = box_.nearest_image(centre - sorted_positions_[k]);
-        double r2 = norm2(d);
-        if (r2 < r2_max) visit(order_[k], d, r2);
-      }
-    } else {
-      for (int c = 0; c < node.child_count; ++c) stack[top++] = node.first_child + c;
-    }
-  }
-}
-
-template <class Visit>
-void Octree::for_each_symmetric(const Vec3& centre, double radius, std::span<const double> support,
-                                Visit&& visit) const {
-  if (nodes_.empty()) return;
-  std::int32_t stack[256];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const TreeNode& node = nodes_[stack[--top]];
-    const double reach = radius > node.max_support ? radius : node.max_support;
-    if (distance2_to_node(centre, node) >= reach * reach) continue;
-    if (node.is_leaf()) {
-      for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
-        const std::uint32_t j = order_[k];
-        Vec3 d = box_.nearest_image(centre - sorted_positions_[k]);
-        double r2 = norm2(d);
-        double h = radius > support[j] ? radius : support[j];
-        if (r2 < h * h) visit(j, d, r2);
-      }
-    } else {
-      for (int c = 0; c < node.child_count; ++c) stack[top++] = node.first_child + c;
-    }
-  }
 }
 
 template <class Visit>
