@@ -14,6 +14,13 @@ least-squares fit of ln M(t) over the snapshots with 0.02 <= M <= 0.1 (the first
 consecutive snapshots in that window: the fit stops where M first exceeds 0.1).  Linear
 theory for this layer gives sigma = 2.832 (targets.md 2a, kh_linear.py).
 
+``linear_amplitude`` is the reference curve of linear theory for the seed itself: the
+linearised compressible Euler equations about the McNally profiles, for the k = 4 pi
+Fourier mode, integrated in time from v' = A (spectral in y, RK4), M(t) computed as
+above with uniform volume weights.  It has the early transient (M dips to 0.0082 at
+t ~ 0.3, as the seed's parts above and below each layer are sheared out of phase) and
+then grows at 2.83; its window fit gives 2.87 (over t = 0.75 .. 1.25).
+
 Mixed mass, for the sharp-interface (Price 2008) variant, with a passive tracer: each
 particle's phase is taken from its position in the first snapshot (t = 0, or the ICs),
 dense if |y0 - 1/2| < 1/4.  A particle counts as mixed when it is found on the other
@@ -48,7 +55,7 @@ import numpy as np
 
 from .snapshot import find_snapshots, read_snapshot
 
-__all__ = ["LINEAR_GROWTH_RATE", "mcnally_density", "mode_amplitude", "mode_amplitude_of", "fit_growth_rate",
+__all__ = ["LINEAR_GROWTH_RATE", "mcnally_density", "mcnally_velocity", "linear_amplitude", "mode_amplitude", "mode_amplitude_of", "fit_growth_rate",
            "amplitude_history", "mixed_mass", "mixed_mass_of", "mixed_mass_history", "GrowthFit", "plot_amplitude",
            "main"]
 
@@ -67,6 +74,54 @@ def mcnally_density(y, rho1=1.0, rho2=2.0, L=0.025):
         [rho1 - rho_m * np.exp((y - 0.25) / L), rho2 + rho_m * np.exp((0.25 - y) / L),
          rho2 + rho_m * np.exp(-(0.75 - y) / L)],
         rho1 - rho_m * np.exp(-(y - 0.75) / L))
+
+
+def mcnally_velocity(y, u1=0.5, u2=-0.5, L=0.025):
+    """The McNally et al. v_x(y) profile (targets.md 2a) on [0, 1)."""
+    return mcnally_density(y, rho1=u1, rho2=u2, L=L)
+
+
+def linear_amplitude(t_end=1.5, dt_out=0.05, amplitude=0.01, rho2=2.0, gamma=5.0 / 3.0, pressure=2.5, L=0.025,
+                     ny=256):
+    """(times, M) of linear theory for the McNally seed v_y = A sin(4 pi x): the linearised
+    compressible Euler equations about rho(y), v_x(y) and uniform P for the k = 4 pi mode
+    (u', v', p' ~ exp(i k x); the density perturbation does not act back without
+    gravity), spectral derivatives on ny points in y, classical RK4, from v' = A,
+    u' = p' = 0.  M = |int v' d dy| / int d dy.  ny = 256 is converged to 1e-4."""
+    k = K_MODE
+    y = (np.arange(ny) + 0.5) / ny
+    rho0 = mcnally_density(y, rho2=rho2, L=L)
+    u0 = mcnally_velocity(y, L=L)
+    ky = 2.0 * np.pi * np.fft.fftfreq(ny, 1.0 / ny)
+
+    def ddy(f):
+        return np.fft.ifft(1j * ky * np.fft.fft(f))
+
+    du0 = ddy(u0).real
+    weight = np.exp(-k * np.where(y < 0.5, np.abs(y - 0.25), np.abs(1.0 - y - 0.25)))
+
+    def rhs(state):
+        u, v, p = state
+        return np.array([-1j * k * u0 * u - v * du0 - 1j * k * p / rho0,
+                         -1j * k * u0 * v - ddy(p) / rho0,
+                         -1j * k * u0 * p - gamma * pressure * (1j * k * u + ddy(v))])
+
+    state = np.array([np.zeros(ny, complex), np.full(ny, amplitude, complex), np.zeros(ny, complex)])
+    speed = np.sqrt(gamma * pressure / rho0.min()) + np.abs(u0).max()
+    steps = int(np.ceil(dt_out / (0.25 / ny / speed)))
+    dt = dt_out / steps
+    n_out = int(round(t_end / dt_out))
+    times, amps = [0.0], [abs(np.sum(state[1] * weight)) / np.sum(weight)]
+    for out in range(1, n_out + 1):
+        for _ in range(steps):
+            k1 = rhs(state)
+            k2 = rhs(state + 0.5 * dt * k1)
+            k3 = rhs(state + 0.5 * dt * k2)
+            k4 = rhs(state + dt * k3)
+            state = state + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        times.append(out * dt_out)
+        amps.append(abs(np.sum(state[1] * weight)) / np.sum(weight))
+    return np.array(times), np.array(amps)
 
 
 def mode_amplitude(x, y, vy, volume):
@@ -219,15 +274,18 @@ def mixed_mass_history(output_dir, base="snapshot", margin=0.025):
     return rows[:, 0], rows[:, 1], rows[:, 2]
 
 
-def plot_amplitude(times, amplitudes, out_png, fit=None, title=None, extra=None):
+def plot_amplitude(times, amplitudes, out_png, fit=None, title=None, extra=None, linear=None):
     """M(t) on a log axis with the fit and a line of the linear-theory slope through the
-    fit's middle (or M(0) when there is no fit).  extra: {label: (t, M)} more curves."""
+    fit's middle (or M(0) when there is no fit).  extra: {label: (t, M)} more curves;
+    linear: (t, M) of linear_amplitude, drawn as the linear-theory reference curve."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 5))
     ax.semilogy(times, amplitudes, "o-", ms=3, label="virial")
+    if linear is not None:
+        ax.semilogy(linear[0], linear[1], "-", color="0.4", lw=1.5, label="linear theory, the seed's evolution")
     for label, (t2, m2) in (extra or {}).items():
         ax.semilogy(t2, m2, "o-", ms=2, label=label)
     tt = np.linspace(0.0, float(np.max(times)), 200)
@@ -259,6 +317,8 @@ def main(argv=None) -> int:
     parser.add_argument("--base", default="snapshot", help="SnapshotFileBase (default snapshot)")
     parser.add_argument("--sharp", action="store_true", help="also print the mixed mass (sharp variant)")
     parser.add_argument("--margin", type=float, default=0.025, help="margin of the mixed-mass tracer test")
+    parser.add_argument("--no-linear", action="store_true",
+                        help="do not compute and draw linear theory's M(t) for the seed (saves ~2 s)")
     args = parser.parse_args(argv)
     path = Path(args.output_dir)
     try:
@@ -290,7 +350,8 @@ def main(argv=None) -> int:
         except (OSError, KeyError, ValueError) as err:
             print(f"no mixed mass: {err}")
     if args.plot:
-        plot_amplitude(times, amps, args.plot, fit, title=str(path))
+        linear = None if args.no_linear else linear_amplitude(t_end=max(float(times[-1]), 0.05))
+        plot_amplitude(times, amps, args.plot, fit, title=str(path), linear=linear)
         print(f"plot written to {args.plot}")
     return 0 if fit is not None else 2
 

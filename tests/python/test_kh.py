@@ -158,3 +158,16 @@ def test_mixed_mass_history_uses_ids_of_the_first_snapshot(tmp_path):
     # the phases swapped places: everything is on the other side, beyond the margin except
     # the particles within 0.025 of the interfaces
     assert fraction[1] > 0.85
+
+
+def test_linear_theory_curve_grows_at_the_eigenvalue_rate():
+    from virial_analysis.kh import linear_amplitude, mcnally_velocity
+    assert mcnally_velocity(np.array([0.0, 0.25 - 1e-12, 0.5, 0.75 + 1e-12])) == pytest.approx([0.5, 0.0, -0.5, 0.0], abs=3e-5)
+    t, m = linear_amplitude(t_end=2.0, ny=128)
+    assert m[0] == pytest.approx(0.01, rel=1e-12)
+    assert m[6] < 0.0085                              # the early dip of the seed's sheared parts
+    late = np.polyfit(t[t >= 1.4], np.log(m[t >= 1.4]), 1)[0]
+    assert late == pytest.approx(LINEAR_GROWTH_RATE, rel=0.01)   # the eigenvalue of targets.md 2a
+    # the same numbers on a finer grid: converged
+    t2, m2 = linear_amplitude(t_end=1.0, ny=256)
+    assert np.allclose(m2, m[: len(m2)], rtol=1e-3)

@@ -15,7 +15,7 @@ add_regression(test_crash_safety)
 add_regression(test_bad_input)
 add_regression(test_sod)
 add_regression(test_blast)
-# test_kh (McNally KH growth rate) is not registered yet: at 128 particles per unit length
-# with the Balsara switch it grows at 0.71 of the linear rate (issue 3 is open on this);
-# run it by hand: tests/regression/test_kh.py build/virial
+# McNally KH growth rate 2.83 +- 15% at n = 128 (Wendland C2, 80 neighbours held to 0.01,
+# alpha 0.1 Balsara): 2.49, about 75 s on 2 ranks; settings and measurements in the case.
+add_regression(test_kh)
 add_regression(test_gravity_plummer)

@@ -11,7 +11,14 @@ Checks:
 
 The resolution and the SPH set-up can be changed for studies through the environment:
 VIRIAL_KH_N (particles per unit length in the light phase), VIRIAL_KH_KERNEL,
-VIRIAL_KH_NGB (DesNumNgb), VIRIAL_KH_TMAX.
+VIRIAL_KH_NGB (DesNumNgb), VIRIAL_KH_NGB_DEVIATION (MaxNumNgbDeviation),
+VIRIAL_KH_ALPHA (ArtBulkViscConst), VIRIAL_KH_COURANT (CourantFac), VIRIAL_KH_TMAX.
+
+The default set-up, n = 128 (28,752 particles), Wendland C2 with 80 weighted neighbours
+held to 0.01, alpha = 0.1 with the Balsara switch, CourantFac 0.15, is the cheapest of
+those measured that meets both bounds (examples/kelvin_helmholtz/README.md has the
+table): with alpha = 1 the layer is too viscous (rate 2.32); with alpha = 0.1 and
+GADGET's MaxNumNgbDeviation 1, e_total grows by 3e-3 (1e-2 at n = 256).
 """
 import os
 import time
@@ -24,8 +31,11 @@ from virial_analysis.kh import LINEAR_GROWTH_RATE, amplitude_history, fit_growth
 
 N = int(os.environ.get("VIRIAL_KH_N", "128"))
 KERNEL = os.environ.get("VIRIAL_KH_KERNEL", "wendland2")
-NGB = float(os.environ.get("VIRIAL_KH_NGB", "50"))
+NGB = float(os.environ.get("VIRIAL_KH_NGB", "80"))
 TMAX = float(os.environ.get("VIRIAL_KH_TMAX", "1.5"))
+ALPHA = float(os.environ.get("VIRIAL_KH_ALPHA", "0.1"))
+COURANT = float(os.environ.get("VIRIAL_KH_COURANT", "0.15"))
+DEVIATION = float(os.environ.get("VIRIAL_KH_NGB_DEVIATION", "0.01"))
 TOLERANCE = 0.15
 
 checks = Checks("kh")
@@ -43,16 +53,37 @@ checks.check(np.all(gas0["Coordinates"][:, 2] == 0.0), "ICs: z coordinates are n
 m0 = mode_amplitude_of(initial)[1]
 checks.check(abs(m0 - 0.01) < 1e-6, f"ICs: mode amplitude M(0) = {m0}, expected 0.01")
 
+# the sharp-interface ICs (Price 2008) are what they claim: equal masses, rho = contrast with
+# v_x = +1/2 in |y - 1/2| < 1/4 and rho = 1 with v_x = -1/2 outside (by the lattice's
+# particles per area), u = P / ((gamma - 1) rho), the seed only within 0.025 of the interfaces
+sharp_ic = work / "sharp.hdf5"
+run(["ics", "kh", "--variant", "sharp", "--n", 32, "--contrast", 4, "-o", sharp_ic])
+sharp = read_snapshot(sharp_ic).gas
+pos, vel, u = (np.asarray(sharp[k], dtype=np.float64) for k in ("Coordinates", "Velocities", "InternalEnergy"))
+dense = np.abs(pos[:, 1] - 0.5) < 0.25
+mass = np.asarray(sharp["Masses"])
+checks.check(np.ptp(mass) == 0.0 and len(np.unique(sharp["ParticleIDs"])) == len(mass), "sharp ICs: masses or IDs")
+checks.check(np.all((pos[:, :2] >= 0) & (pos[:, :2] < 1)) and np.all(pos[:, 2] == 0), "sharp ICs: positions")
+rho_dense = dense.sum() * mass[0] / 0.5
+checks.check(abs(rho_dense - 4.0) < 1e-12 and abs((~dense).sum() * mass[0] / 0.5 - 1.0) < 1e-12,
+             f"sharp ICs: mean densities {rho_dense} / {(~dense).sum() * mass[0] / 0.5}, expected 4 / 1")
+checks.check(np.all(vel[dense, 0] == 0.5) and np.all(vel[~dense, 0] == -0.5), "sharp ICs: v_x is not +-1/2")
+checks.check(np.allclose(u, 2.5 / ((5.0 / 3.0 - 1) * np.where(dense, 4.0, 1.0)), rtol=1e-12), "sharp ICs: u")
+band = np.minimum(np.abs(pos[:, 1] - 0.25), np.abs(pos[:, 1] - 0.75)) < 0.025
+checks.check(np.all(vel[~band, 1] == 0) and np.allclose(vel[band, 1], 0.01 * np.sin(4 * np.pi * pos[band, 0])),
+             "sharp ICs: the v_y seed is not 0.01 sin(4 pi x) within 0.025 of the interfaces and 0 elsewhere")
+
 out = work / "out"
 params = write_params(work / "kh.param", {
     "InitCondFile": work / "kh", "OutputDir": out, "TimeBegin": 0.0, "TimeMax": TMAX,
     "TimeBetSnapshot": 0.05, "TimeBetStatistics": 0.01, "BoxSize": 1.0, "NumDimensions": 2,
-    "Physics": "hydro", "SphKernel": KERNEL, "DesNumNgb": NGB, "ArtViscSwitch": "balsara",
-    "ArtBulkViscConst": 1.0, "CourantFac": 0.15, "MaxSizeTimestep": 0.01,
+    "Physics": "hydro", "SphKernel": KERNEL, "DesNumNgb": NGB, "MaxNumNgbDeviation": DEVIATION,
+    "ArtViscSwitch": "balsara", "ArtBulkViscConst": ALPHA, "CourantFac": COURANT, "MaxSizeTimestep": 0.01,
 })
 start = time.time()
 run([params], ranks=2, timeout=1800)
-print(f"run: N = {len(ids0)} particles (n = {N}, {KERNEL}, DesNumNgb {NGB:g}) to t = {TMAX}: "
+print(f"run: N = {len(ids0)} particles (n = {N}, {KERNEL}, DesNumNgb {NGB:g} +- {DEVIATION:g}, alpha {ALPHA:g}, "
+      f"CourantFac {COURANT:g}) to t = {TMAX}: "
       f"{time.time() - start:.0f} s wall on 2 ranks", flush=True)
 
 # growth rate
