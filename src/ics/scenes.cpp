@@ -356,9 +356,10 @@ Generated make_kh(const SceneOptions& o) {
     }
     std::string note;
     if (std::abs(achieved - contrast) > 1e-12 * contrast)
-      note = format("\nnote: contrast %g is not achievable with equal masses: no pair of near-isotropic "
-                    "lattice counts has that ratio of particles per area (sqrt(contrast) is not a ratio of whole "
-                    "numbers at this --n); using the nearest achievable contrast %.6f",
+      note = format("\nnote: contrast %g is not achievable with equal masses at this --n: no dense lattice "
+                    "of whole row and column counts, shaped within 3%% of the light one, holds exactly contrast "
+                    "times its particles per area (sqrt(contrast) is irrational or not a ratio of the counts); "
+                    "using the nearest achievable contrast %.6f",
                     contrast, achieved);
     g.description = format(
         "Kelvin-Helmholtz (Price 2008, sharp interfaces): %zu gas particles; dense strip rho %.6f: %lld x %lld "
@@ -410,7 +411,7 @@ std::vector<Scene> scenes() {
                                  "stretched in y)");
          o.add("jitter", "0", "random displacement of each lattice point, in lattice spacings (< 0.5)");
          o.add("seed", "1", "random seed of the jitter");
-         o.add("neighbours", "26", "2-D weighted neighbours the initial SmoothingLength is set for");
+         o.add("neighbours", "80", "2-D weighted neighbours the initial SmoothingLength is set for");
        },
        make_kh},
       {"cloud", "random particles of types 0, 1, 2 in a cube with Gaussian velocities (tests)",
