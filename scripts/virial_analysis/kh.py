@@ -209,8 +209,7 @@ def fit_growth_rate(times, amplitudes, window=FIT_WINDOW, min_points=3):
 
 def _phase_of_initial(initial):
     """{id: dense?} from the initial positions (|y0 - 1/2| < 1/4)."""
-    _, pos0, _, _ = _gas(initial)
-    snap0 = initial if hasattr(initial, "gas") else read_snapshot(initial)
+    snap0, pos0, _, _ = _gas(initial)
     ids = np.asarray(snap0.gas["ParticleIDs"]).astype(np.int64)
     y0 = np.mod(pos0[:, 1], 1.0)
     return ids, np.abs(y0 - 0.5) < 0.25
