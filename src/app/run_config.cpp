@@ -54,6 +54,11 @@ RunConfig make_run_config(ParameterSet& params) {
     if (c.has("hydro") && params.integer("NumDimensions") != 3)
       params.report_at("NumDimensions", "comoving hydro needs NumDimensions 3 (the comoving density is a^3 times the "
                                         "physical one); use ComovingIntegrationOn 0 for 1-D and 2-D runs");
+    // The pressure-entropy sums are written for physical variables only (not yet checked
+    // against a comoving test).
+    if (c.has("hydro") && params.text("SphFormulation") == "pressure-entropy")
+      params.report_at("SphFormulation", "SphFormulation pressure-entropy has no comoving form in this build; use "
+                                         "density-entropy, or ComovingIntegrationOn 0");
     for (const std::string module : {"conduction", "mixing"})
       if (c.has(module))
         params.report_at("ComovingIntegrationOn", "the effect '" + module + "' has no comoving form in this build "

@@ -175,6 +175,11 @@ void declare_hydro(ParameterSchema& schema) {
   schema.add(Key("SphKernel", KeyType::Text, hydro).by_default("cubic")
                  .one_of({"cubic", "quintic", "wendland2", "wendland4", "wendland6"})
                  .doc("SPH kernel; its support radius is the SmoothingLength"));
+  schema.add(Key("SphFormulation", KeyType::Text, hydro).by_default("density-entropy")
+                 .one_of({"density-entropy", "pressure-entropy"})
+                 .doc("density-entropy: GADGET's SPH (Springel & Hernquist 2002); pressure-entropy: "
+                      "Hopkins (2013), whose pressure is smoothed, so contacts keep P continuous "
+                      "(no surface tension); not with ComovingIntegrationOn"));
   schema.add(Key("MinEgySpec", KeyType::Real, hydro).by_default("0").at_least(0)
                  .unit("internal energy / mass").doc("floor of the specific internal energy u"));
   schema.add(Key("InitGasTemp", KeyType::Real, hydro).by_default("0").at_least(0).unit("K")

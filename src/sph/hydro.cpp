@@ -30,6 +30,8 @@ HydroSettings HydroSettings::from_parameters(const ParameterSet& params) {
   s.min_energy = params.real("MinEgySpec");
   s.limiter = params.integer("TimestepLimiter") != 0;
   s.comoving = params.integer("ComovingIntegrationOn") != 0;
+  s.formulation = params.text("SphFormulation") == "pressure-entropy" ? SphFormulation::PressureEntropy
+                                                                       : SphFormulation::DensityEntropy;
   return s;
 }
 
@@ -66,7 +68,8 @@ struct Hydro::Work {
   std::vector<std::uint32_t> pair_offsets, pair_neighbours;
   // Columns of the work set for the modules' view of the pair list (built on demand).
   bool columns_ready = false;
-  std::vector<double> mass, density, support_column, pressure, pair_separation, pair_gradient;
+  std::vector<double> mass, density, support_column, pressure, eos_density, entropy_per_energy, pair_separation,
+      pair_gradient;
 
   // Every local or ghost particle near a box (see Octree::for_each_near_box); ghost
   // indices follow the local ones.
@@ -122,6 +125,13 @@ Hydro::Hydro(const HydroSettings& settings, const Communicator& comm, const Box&
   fields_.curl_v = store.add_field({"VelocityCurl", FieldType::Float64, gas, state, "1/internal time", "|curl v|"});
   fields_.signal_speed = store.add_field({"MaxSignalVelocity", FieldType::Float64, gas, state, "internal velocity", ""});
   fields_.alpha = store.add_field({"ViscosityAlpha", FieldType::Float64, gas, state, "", "viscosity coefficient"});
+  if (settings_.pressure_entropy()) {
+    fields_.eos_density = store.add_field({"EosDensity", FieldType::Float64, gas, state, "internal density",
+                                           "rho_bar = y / A^(1/gamma) of pressure-entropy SPH"});
+    fields_.weight_correction = store.add_field({"PressureSumCorrection", FieldType::Float64, gas, state, "",
+                                                 "grad-h correction F of the pressure sum (Hopkins 2013)"});
+
+  }
   if (settings_.comoving)
     fields_.hydro_acceleration =
         store.add_field({"HydroAcceleration", FieldType::Vec3, gas, state, "internal velocity / internal time",
@@ -173,6 +183,9 @@ void fill_local_state(const ParticleStore& store, const Hydro::Fields& f, const 
   auto curl_v = store.get<double>(f.curl_v);
   auto alpha = store.get<double>(f.alpha);
   const Vec3* hydro_acc = s.comoving ? store.get<Vec3>(f.hydro_acceleration).data() : nullptr;
+  const bool pressure_entropy = s.pressure_entropy();
+  const double* eos_rho = pressure_entropy ? store.get<double>(f.eos_density).data() : rho.data();
+  const double* correction = pressure_entropy ? store.get<double>(f.weight_correction).data() : nullptr;
   for (std::size_t i = 0; i < n; ++i) {
     sph::ForceState& st = w.state[i];
     const double t_vel = timeline.time(vticks[i]);
@@ -182,9 +195,11 @@ void fill_local_state(const ParticleStore& store, const Hydro::Fields& f, const 
     st.mass = mass[i];
     st.support = H[i];
     st.density = rho[i];
-    st.pressure = rho[i] > 0 ? predicted_entropy(store, f, timeline, i, now) * std::pow(rho[i], s.gamma) : 0;
+    const double entropy = predicted_entropy(store, f, timeline, i, now);
+    const double thermo_rho = eos_rho[i];
+    st.pressure = thermo_rho > 0 ? entropy * std::pow(thermo_rho, s.gamma) : 0;
     st.grad_h = grad_h[i];
-    st.sound_speed = rho[i] > 0 ? std::sqrt(s.gamma * st.pressure / rho[i]) * e.sound_speed_to_physical : 0;
+    st.sound_speed = thermo_rho > 0 ? std::sqrt(s.gamma * st.pressure / thermo_rho) * e.sound_speed_to_physical : 0;
     // Balsara in physical units: the peculiar div and curl (GADGET-2 hydra.c leaves the
     // Hubble flow out of the switch) against c over the physical H.
     st.balsara = s.viscosity_switch == ViscositySwitch::Balsara
@@ -193,6 +208,11 @@ void fill_local_state(const ParticleStore& store, const Hydro::Fields& f, const 
                      : 1.0;
     st.alpha = s.viscosity_switch == ViscositySwitch::CullenDehnen ? alpha[i] : s.viscosity_alpha;
     st.pressure_term = rho[i] > 0 ? sph::pressure_term(st) : 0;
+    if (pressure_entropy) {
+      st.weight = std::pow(entropy, 1 / s.gamma);
+      st.weight_correction = correction[i];
+      st.pressure_term = thermo_rho > 0 ? sph::pressure_entropy_term(st.pressure, st.weight, thermo_rho) : 0;
+    }
     st.inv_support = 1.0 / H[i];
     st.gradient_norm = kernel.normalisation() * kernel.power_d(st.inv_support) * st.inv_support;
     w.support[i] = H[i];
@@ -271,6 +291,8 @@ struct DensityResult {
   double support, density, grad_h, div_v, curl_v;
   bool converged;
   bool uncovered = false;  // H went beyond the reach the ghosts cover: import wider, start again
+  // Pressure-entropy runs: rho_bar = y / A_i^(1/gamma) and the correction F (pair_physics.hpp).
+  double eos_density = 0, weight_correction = 0;
 };
 
 struct Neighbour {
@@ -336,7 +358,8 @@ bool kernel_fits_box(const Box& box, double support) {
 // Iterates H_i until the weighted neighbour number matches (Newton-Raphson on the kernel
 // mass, bracketed; bisection when Newton leaves the bracket). `gather(radius, list)`
 // fills the neighbours within a radius; it is called again only when H outgrows it.
-template <class Gather>
+// kPressureEntropy: also the pressure sum y = sum_j m_j A_j^(1/gamma) W(r, H) and dy/dH.
+template <bool kPressureEntropy, class Gather>
 DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel& kernel, const HydroSettings& s,
                                std::vector<Neighbour>& near, double radius, double coverage, Gather&& gather) {
   const int d = s.dimensions;
@@ -347,7 +370,7 @@ DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel
   DensityResult out{H, 0, 1, 0, 0, false};
   const sph::ForceState& si = w.state[i];
   const double c_d = kernel.normalisation();
-  double drho_dH = 0, div = 0;
+  double drho_dH = 0, div = 0, y = 0, dy_dH = 0;
   Vec3 curl{0, 0, 0};
   for (int iteration = 0; iteration < 100; ++iteration) {
     if (H > coverage) {  // the neighbours out there are not all here: no evaluation, ask for more
@@ -364,6 +387,7 @@ DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel
     const double inv_H = 1.0 / H, norm_H = c_d * kernel.power_d(inv_H);
     double rho = 0;
     drho_dH = 0;
+    y = dy_dH = 0;
     div = 0;
     curl = {0, 0, 0};
     for (const Neighbour& nb : near) {
@@ -371,6 +395,11 @@ DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel
       const double q = nb.r * inv_H, shape = kernel.shape(q), slope = kernel.shape_derivative(q);
       rho += nb.mass * shape;
       drho_dH -= nb.mass * (d * shape + q * slope);
+      if constexpr (kPressureEntropy) {
+        const double x = nb.mass * w.state[nb.index].weight;
+        y += x * shape;
+        dy_dH -= x * (d * shape + q * slope);
+      }
       if (nb.index == i) continue;
       const Vec3 dv = si.velocity - w.state[nb.index].velocity;
       const double dW_over_r = nb.mass * slope / nb.r;  // times norm_H / H: applied below
@@ -404,6 +433,13 @@ DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel
   }
   if (!out.converged) return out;
   out.grad_h = 1.0 / (1.0 + out.support / (d * out.density) * drho_dH);
+  if constexpr (kPressureEntropy) {
+    // The pass that converged left y and dy/dH unnormalised, as rho and drho/dH were.
+    const double norm_H = c_d * kernel.power_d(1.0 / out.support);
+    out.eos_density = y * norm_H / si.weight;
+    out.weight_correction =
+        sph::pressure_entropy_correction(out.support, out.grad_h, dy_dH * norm_H / out.support, out.density, d);
+  }
   out.div_v = div / out.density;
   out.curl_v = norm(curl) / out.density;
   return out;
@@ -472,7 +508,9 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
         // On one rank every neighbour is here; on more, up to the region's reach.
         const double coverage = comm.size() > 1 && !w.regions.empty() ? w.regions[w.region_of[i]].reach
                                                                        : std::numeric_limits<double>::infinity();
-        DensityResult r = converge_density(i, w, kernel, s, near, own_radius, coverage, gather);
+        DensityResult r = s.pressure_entropy()
+                              ? converge_density<true>(i, w, kernel, s, near, own_radius, coverage, gather)
+                              : converge_density<false>(i, w, kernel, s, near, own_radius, coverage, gather);
         if (r.uncovered) {
           // Widen this region's reach and start again after a wider import, from the same
           // H: the particle then follows the path it would take on one rank.
@@ -543,6 +581,51 @@ void Hydro::start(ParticleStore& store, const HilbertMapping& mapping, const Tim
     alpha[i] = settings_.viscosity_switch == ViscositySwitch::CullenDehnen ? settings_.viscosity_alpha_min
                                                                              : settings_.viscosity_alpha;
   }
+  if (settings_.pressure_entropy()) start_pressure_entropy(store, mapping, timeline, now);
+}
+
+// Pressure-entropy: u = A rho_bar^(gamma-1) / (gamma-1) with rho_bar from the others' A, so
+// the ICs' u give A only through a fixed point. Each pass sets A_i from rho_bar of the last
+// A; the error contracts by about (gamma-1)/gamma per pass (a uniform region's rho_bar does
+// not depend on A at all), so a few passes reach round-off where the ICs are smooth.
+void Hydro::start_pressure_entropy(ParticleStore& store, const HilbertMapping& mapping, const Timeline& timeline,
+                                   Ticks now) {
+  Work& w = *work_;
+  const double gamma = settings_.gamma, time = timeline.time(now);
+  auto u = store.get<double>(store.core().internal_energy);
+  auto A = store.get<double>(fields_.entropy);
+  auto H = store.get<double>(fields_.smoothing_length);
+  auto eos_rho = store.get<double>(fields_.eos_density);
+  auto correction = store.get<double>(fields_.weight_correction);
+  std::vector<DensityResult> results;
+  constexpr int kMaxPasses = 60;
+  constexpr double kTolerance = 1e-10;  // largest relative change of A in the last pass
+  double change = 0;
+  int pass = 0;
+  for (; pass < kMaxPasses; ++pass) {
+    fill_local_state(store, fields_, settings_, kernel_, timeline, time, w);
+    density_pass(comm_, mapping, box_, kernel_, settings_, w, std::vector<char>(w.local, 1), results, store);
+    change = 0;
+    for (std::size_t i = 0; i < w.local; ++i) {
+      eos_rho[i] = results[i].eos_density;
+      correction[i] = results[i].weight_correction;
+      H[i] = results[i].support;
+      const double next = (gamma - 1) * u[i] / std::pow(eos_rho[i], gamma - 1);
+      change = std::max(change, std::abs(next - A[i]) / A[i]);
+      A[i] = next;
+    }
+    change = comm_.max(change);
+    if (change < kTolerance) break;
+  }
+  log::info(format("pressure-entropy start: A from the ICs' u in %d passes (last relative change %.1e)",
+                   std::min(pass + 1, kMaxPasses), change));
+  // rho_bar and F of the final A (the loop's last pass measured them with the A before).
+  fill_local_state(store, fields_, settings_, kernel_, timeline, time, w);
+  density_pass(comm_, mapping, box_, kernel_, settings_, w, std::vector<char>(w.local, 1), results, store);
+  for (std::size_t i = 0; i < w.local; ++i) {
+    eos_rho[i] = results[i].eos_density;
+    correction[i] = results[i].weight_correction;
+  }
 }
 
 // ---------------------------------------------------------------- forces
@@ -589,6 +672,14 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
     div_v[i] = r.div_v;
     curl_v[i] = r.curl_v;
   }
+  if (settings_.pressure_entropy()) {
+    auto eos_rho = store.get<double>(fields_.eos_density);
+    auto correction = store.get<double>(fields_.weight_correction);
+    for (std::size_t i : active) {
+      eos_rho[i] = results[i].eos_density;
+      correction[i] = results[i].weight_correction;
+    }
+  }
   double t1 = PhaseTimers::now();
   if (density_seconds) *density_seconds += t1 - t0;
 
@@ -606,6 +697,12 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
   w.pair_offsets.assign(1, 0);
   w.pair_neighbours.clear();
   const double gamma = settings_.gamma;
+  const bool pressure_entropy = settings_.pressure_entropy();
+  const double* eos_rho = pressure_entropy ? store.get<double>(fields_.eos_density).data() : rho.data();
+  // dA/du of the rows' particles, for the modules (pair_list()).
+  if (pressure_entropy) w.entropy_per_energy.assign(w.local, 0.0);
+  double* entropy_per_energy = w.entropy_per_energy.data();
+  const double self_shape = kernel_.shape(0);
   // Per leaf: the states of every particle within reach, copied next to each other with
   // positions relative to the leaf's centre (SWIFT's cell cache idea), then each member
   // runs over them.
@@ -636,7 +733,12 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
     for (std::uint32_t i : members) {
       sph::ForceState si = w.state[i];
       if (relative) si.position = box_.nearest_image(si.position - leaf_centre);
-      const double gamma_factor = (gamma - 1) / std::pow(si.density, gamma - 1) * e.entropy_rate;
+      // dA/du: (gamma-1) / rho^(gamma-1), or in pressure-entropy runs that of the total
+      // energy, applied after the sum (below).
+      const double gamma_factor =
+          pressure_entropy ? e.entropy_rate : (gamma - 1) / std::pow(eos_rho[i], gamma - 1) * e.entropy_rate;
+      // Pressure-entropy: S_i = sum_j m_j a_j y_j^(gamma-2) W(r_ij, H_j), self included.
+      double scatter = pressure_entropy ? si.mass * si.pressure_term * si.gradient_norm * si.support * self_shape : 0.0;
       const double support_i2 = si.support * si.support;
       Vec3 a{0, 0, 0};
       double dA = 0, vmax = 0;
@@ -653,6 +755,8 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
         const double dW_i = r < si.support ? si.gradient_norm * kernel_.shape_derivative(r * si.inv_support) : 0.0;
         const double dW_j = r < sj.support ? sj.gradient_norm * kernel_.shape_derivative(r * sj.inv_support) : 0.0;
         const sph::PairForce f = sph::pair_force(si, sj, dx, r, dW_i, dW_j, gamma_factor, e);
+        if (pressure_entropy && r < sj.support)
+          scatter += sj.mass * sj.pressure_term * sj.gradient_norm * sj.support * kernel_.shape(r * sj.inv_support);
         a += f.acceleration;
         dA += f.entropy_rate;
         vmax = std::max(vmax, f.signal_speed);
@@ -663,6 +767,10 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
       w.pair_offsets.push_back(static_cast<std::uint32_t>(w.pair_neighbours.size()));
       if (hydro_acc) hydro_acc[i] = a;
       else acc[i] += a;
+      if (pressure_entropy) {
+        entropy_per_energy[i] = sph::pressure_entropy_energy_derivative(si.weight, si.weight * eos_rho[i], scatter, gamma);
+        dA *= entropy_per_energy[i];
+      }
       rate[i] = dA;
       signal[i] = std::max(vmax, 2 * si.sound_speed);
       w.min_neighbour_bin[i] = min_bin;
@@ -692,12 +800,21 @@ Hydro::PairListView Hydro::pair_list() {
     w.density.resize(n);
     w.support_column.resize(n);
     w.pressure.resize(n);
+    w.eos_density.resize(settings_.pressure_entropy() ? n : 0);
     for (std::size_t k = 0; k < n; ++k) {
       w.mass[k] = w.state[k].mass;
       w.density[k] = w.state[k].density;
       w.support_column[k] = w.state[k].support;
       w.pressure[k] = w.state[k].pressure;
     }
+    if (!settings_.pressure_entropy()) {  // pressure-entropy runs: set by the force loop
+      w.entropy_per_energy.resize(w.local);
+      for (std::size_t k = 0; k < w.local; ++k)
+        w.entropy_per_energy[k] = (settings_.gamma - 1) / std::pow(w.state[k].density, settings_.gamma - 1);
+    }
+    // rho_bar = (P / A)^(1/gamma) = P^(1/gamma) / weight: what a ghost's state carries.
+    for (std::size_t k = 0; k < w.eos_density.size(); ++k)
+      w.eos_density[k] = std::pow(w.state[k].pressure, 1 / settings_.gamma) / w.state[k].weight;
     w.pair_separation.resize(w.pair_neighbours.size());
     w.pair_gradient.resize(w.pair_neighbours.size());
     for (std::size_t row = 0; row < w.pair_particles.size(); ++row) {
@@ -724,6 +841,8 @@ Hydro::PairListView Hydro::pair_list() {
   v.density = w.density;
   v.support = w.support_column;
   v.pressure = w.pressure;
+  v.eos_density = settings_.pressure_entropy() ? std::span<const double>(w.eos_density) : v.density;
+  v.entropy_per_energy = w.entropy_per_energy;
   v.separation = w.pair_separation;
   v.mean_gradient_over_r = w.pair_gradient;
   return v;
@@ -827,11 +946,10 @@ void Hydro::kick(ParticleStore& store, std::size_t i, const Timeline& timeline, 
   }
   if (settings_.min_energy > 0) {  // MinEgySpec: the floor the user asked for (physical u)
     // The density is that of the last force computation, at the scale factor kept then.
-    auto rho = store.get<double>(fields_.density);
     const double a = expansion_a_;
     const double to_physical = settings_.comoving ? 1 / (a * a * a) : 1.0;
-    const double floor =
-        settings_.min_energy * (settings_.gamma - 1) / std::pow(rho[i] * to_physical, settings_.gamma - 1);
+    const double floor = settings_.min_energy * (settings_.gamma - 1) /
+                         std::pow(eos_density(store, i) * to_physical, settings_.gamma - 1);
     A[i] = std::max(A[i], floor);
   }
 }
@@ -845,17 +963,24 @@ void Hydro::drift(ParticleStore& store, double dt) const {
   auto rho = store.get<double>(fields_.density);
   auto H = store.get<double>(fields_.smoothing_length);
   auto div_v = store.get<double>(fields_.div_v);
+  double* eos_rho = settings_.pressure_entropy() ? store.get<double>(fields_.eos_density).data() : nullptr;
   const double inv_d = 1.0 / settings_.dimensions;
   for (std::size_t i = 0; i < store.gas_count(); ++i) {
     const double x = div_v[i] * dt;
-    rho[i] *= std::exp(-x);
+    const double compression = std::exp(-x);
+    rho[i] *= compression;
+    if (eos_rho) eos_rho[i] *= compression;  // rho_bar follows the flow as rho does
     H[i] *= std::exp(x * inv_d);
   }
 }
 
+double Hydro::eos_density(const ParticleStore& store, std::size_t i) const {
+  return store.get<double>(settings_.pressure_entropy() ? fields_.eos_density : fields_.density)[i];
+}
+
 void Hydro::prepare_output(ParticleStore& store, const Timeline& timeline, double time,
                            std::vector<double>& entropy_out) const {
-  auto rho = store.get<double>(fields_.density);
+  auto rho = store.get<double>(settings_.pressure_entropy() ? fields_.eos_density : fields_.density);
   auto u = store.get<double>(store.core().internal_energy);
   auto P = store.get<double>(fields_.pressure);
   entropy_out.resize(store.gas_count());
@@ -870,7 +995,7 @@ void Hydro::prepare_output(ParticleStore& store, const Timeline& timeline, doubl
 }
 
 double Hydro::thermal_energy(const ParticleStore& store, const Timeline& timeline, double time) const {
-  auto rho = store.get<double>(fields_.density);
+  auto rho = store.get<double>(settings_.pressure_entropy() ? fields_.eos_density : fields_.density);
   auto mass = store.get<double>(store.core().mass);
   const double to_physical = settings_.comoving ? 1 / (time * time * time) : 1.0;
   double e = 0;

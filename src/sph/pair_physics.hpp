@@ -16,9 +16,42 @@ struct ForceState {
   double pressure_term;  // grad_h * pressure / density^2, the particle's factor in eq. 7
   double inv_support;    // 1 / H
   double gradient_norm;  // C_d / H^(d+1): dW/dr = gradient_norm * w'(r / H)
+  // Pressure-entropy SPH (Hopkins 2013; see pair_force): the particle's weight A^(1/gamma)
+  // in the pressure sum and its grad-h correction F. The density-entropy formulation is
+  // weight 1 and correction 0, for which pair_force reduces to Springel's eq. 7 exactly.
+  double weight = 1;
+  double weight_correction = 0;
 };
 
 inline double pressure_term(const ForceState& s) { return s.grad_h * s.pressure / (s.density * s.density); }
+
+// Pressure-entropy SPH (Hopkins 2013, MNRAS 428, 2840, section 2.3 with the entropy
+// weights x_j = m_j A_j^(1/gamma)): the pressure is P_i = y_i^gamma with the smoothed sum
+// y_i = sum_j m_j A_j^(1/gamma) W(r_ij, H_i), which stays smooth across a contact where A
+// jumps and P does not (no spurious surface tension). With a_i = A_i^(1/gamma), the EOS
+// density rho_bar_i = y_i / a_i (P_i = A_i rho_bar_i^gamma, u_i = P_i / ((gamma-1) rho_bar_i))
+// and H_i fixed by the mass density (rho_i H_i^d = const, as in the density-entropy
+// formulation), the Lagrangian's equation of motion is
+//   dv_i/dt = -sum_j m_j [ a_i y_i^(gamma-2) (a_j - F_i) grad W(H_i)
+//                        + a_j y_j^(gamma-2) (a_i - F_j) grad W(H_j) ],
+//   F_i = H_i Omega_i (dy_i/dH_i) / (d rho_i),  Omega_i = the density's grad-h factor,
+// so pair_force's pressure term is pressure_term_i (weight_j - weight_correction_i) dW_i + (i <-> j)
+// with pressure_term = P / (a rho_bar^2) = a y^(gamma-2). For a = 1 everywhere F = 1 - Omega
+// and the equation is Springel's eq. 7.
+inline double pressure_entropy_term(double pressure, double weight, double eos_density) {
+  return pressure / (weight * eos_density * eos_density);
+}
+// dA_i / du_i such that the total thermal energy E = sum_k m_k a_k y_k^(gamma-1) / (gamma-1)
+// changes by m_i du_i: dE/dA_i = m_i (a_i / (gamma A_i)) (y_i^(gamma-1) / (gamma-1) + S_i) with
+// S_i = sum_k m_k a_k y_k^(gamma-2) W(r_ik, H_k) (A_i enters every neighbour's y). In a uniform
+// region this is (gamma-1) / rho^(gamma-1), the density-entropy factor; at a contact it
+// differs, and the plain factor would not conserve energy under viscous or conductive heating.
+inline double pressure_entropy_energy_derivative(double weight, double pressure_sum, double scatter, double gamma) {
+  return gamma * std::pow(weight, gamma - 1) / (std::pow(pressure_sum, gamma - 1) / (gamma - 1) + scatter);
+}
+inline double pressure_entropy_correction(double support, double grad_h, double dy_dH, double density, int dimensions) {
+  return support * grad_h * dy_dH / (dimensions * density);
+}
 
 // The a-factors of comoving integration at the scale factor a of a force computation
 // (Springel 2005, section 3; GADGET-2 hydra.c), for states in comoving variables: x
@@ -66,7 +99,7 @@ struct PairForce {
 };
 
 // Springel (2005) eqs. 7, 9-11 (GADGET-2): grad-h pressure force in the entropy
-// formulation plus Monaghan's (1997) signal-velocity viscosity with a kernel-averaged
+// formulation (or its pressure-entropy form, above, through the weights) plus Monaghan's (1997) signal-velocity viscosity with a kernel-averaged
 // gradient; dW_i = dW/dr(r, H_i), dW_j = dW/dr(r, H_j). gamma_factor = (gamma-1)/rho_i^(gamma-1)
 // times e.entropy_rate. The sound speeds of the states are physical; the viscosity sees
 // the physical approach speed, Hubble flow included (comoving runs, see Expansion).
@@ -83,7 +116,8 @@ inline PairForce pair_force(const ForceState& i, const ForceState& j, const Vec3
     const double alpha = 0.5 * (i.alpha + j.alpha);
     viscosity = -0.5 * alpha * signal * w / mean_density * 0.5 * (i.balsara + j.balsara);
   }
-  const double pressure = i.pressure_term * dW_i + j.pressure_term * dW_j;
+  const double pressure = i.pressure_term * (j.weight - i.weight_correction) * dW_i +
+                         j.pressure_term * (i.weight - j.weight_correction) * dW_j;
   const double mean_dW = 0.5 * (dW_i + dW_j);
   PairForce out;
   out.acceleration = dx * (-j.mass * (pressure + viscosity * e.viscosity_to_hydro * mean_dW) * inv_r);

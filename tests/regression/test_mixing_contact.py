@@ -21,6 +21,11 @@ the sound pulses the relaxing blip sheds 3.9%; no resolution, glass, MixingAlpha
 brings it to 1%: the force of this SPH formulation at a density jump is not zero at
 uniform P (from ICs with P_i = P0 exactly it still reaches 26% without mixing, 8.8% with),
 and the pulses of the contact's settling are not damped (docs/validation.md).
+
+SphFormulation pressure-entropy (Hopkins 2013) smooths the pressure itself: with mixing
+1.9% at t = 1 (the contact 1.6%, the pulses 1.7%; still not the 1%), checked < 2.5% and at
+most half the density-entropy error; its heating uses dA/du of the total energy, so the
+energy holds to 1e-4 (7e-6 measured); 1-3 ranks agree for both formulations.
 """
 import numpy as np
 
@@ -32,45 +37,58 @@ checks = Checks("mixing_contact")
 work = checks.work
 
 
-def contact_run(name, n, physics, time_max, ranks=2):
+def contact_run(name, n, physics, time_max, ranks=2, formulation="density-entropy"):
     """Runs the scene; physics "hydro mixing" uses Price's switch."""
     run(["ics", "kh", "--variant", "sharp", "--contrast", 4, "--shear", 0, "--amplitude", 0, "--n", n,
          "-o", work / f"blip{n}.hdf5"])
     values = {"InitCondFile": work / f"blip{n}", "OutputDir": work / name, "TimeBegin": 0, "TimeMax": time_max,
               "BoxSize": 1, "NumDimensions": 2, "MaxSizeTimestep": 0.05, "TimeBetSnapshot": time_max,
-              "Physics": physics, "DesNumNgb": 80, "MaxNumNgbDeviation": 0.1, "MixingSwitch": "price"}
+              "Physics": physics, "DesNumNgb": 80, "MaxNumNgbDeviation": 0.1, "MixingSwitch": "price",
+              "SphFormulation": formulation}
     run([write_params(work / f"{name}.param", values)], ranks=ranks)
     return work / name
 
 
 errors = {}
-for physics in ("hydro", "hydro mixing"):
-    out = contact_run(physics.replace(" ", "_"), 48, physics, 1.0)
+for physics, formulation in (("hydro", "density-entropy"), ("hydro mixing", "density-entropy"),
+                             ("hydro mixing", "pressure-entropy")):
+    out = contact_run(physics.replace(" ", "_") + "_" + formulation, 48, physics, 1.0, formulation=formulation)
     gas = read_snapshot(out / "snapshot_001.hdf5").gas
     e = pressure_errors(gas["Pressure"], gas["Coordinates"][:, 1], gas["SmoothingLength"], (0.25, 0.75), 1.0, P0,
                         24)  # 24 layers: two lattice rows or more per layer
     centre = np.abs(gas["Coordinates"][:, 1] - 0.5) < 0.05
-    errors[physics] = e["max"]
-    print(f"Physics {physics}: contact {e['contact']:.4f}, waves {e['waves']:.4f}")
+    errors[physics, formulation] = e["max"]
+    print(f"Physics {physics}, {formulation}: contact {e['contact']:.4f}, waves {e['waves']:.4f}")
     energy = read_energy(out / "energy.csv")
     drift = np.max(np.abs(energy["e_total"] / energy["e_total"][0] - 1))
-    print(f"Physics {physics}: max |P/P0 - 1| = {e['max']:.4f} (within H of the contact {e['near']:.4f}, "
+    print(f"Physics {physics}, {formulation}: max |P/P0 - 1| = {e['max']:.4f} (within H of the contact {e['near']:.4f}, "
           f"elsewhere {e['far']:.4f}); max |v| = {np.abs(gas['Velocities']).max():.4f}; "
           f"dense centre rho = {gas['Density'][centre].mean():.4f}; max |dE/E| = {drift:.2e}")
-    checks.check(drift < 1e-3, f"{physics}: total energy changed by {drift:.2e}")
+    # The pressure-entropy heating is converted with dA/du of the total energy (physics.md):
+    # its energy stays at the integrator's level (7e-6 measured), where the plain factor drifts 2e-3.
+    bound = 1e-4 if formulation == "pressure-entropy" else 1e-3
+    checks.check(drift < bound, f"{physics}, {formulation}: total energy changed by {drift:.2e}")
     checks.check(abs(gas["Density"][centre].mean() / 4 - 1) < 0.03, f"{physics}: the dense strip's density moved")
-checks.check(errors["hydro"] > 0.2, f"without mixing the blip is only {errors['hydro']:.3f}")
-checks.check(errors["hydro mixing"] < 0.2 * errors["hydro"], "mixing does not reduce the blip 5 times")
-checks.check(errors["hydro mixing"] < 0.05, f"with mixing the pressure error is {errors['hydro mixing']:.4f}")
+hydro, mixing = errors["hydro", "density-entropy"], errors["hydro mixing", "density-entropy"]
+pressure_entropy = errors["hydro mixing", "pressure-entropy"]
+checks.check(hydro > 0.2, f"without mixing the blip is only {hydro:.3f}")
+checks.check(mixing < 0.2 * hydro, "mixing does not reduce the blip 5 times")
+checks.check(mixing < 0.05, f"with mixing the pressure error is {mixing:.4f}")
+# Pressure-entropy SPH with mixing: 1.9% measured (the 1% of targets.md is not met; the
+# sound pulses of the lattices' settling at the contact remain, docs/validation.md).
+checks.check(pressure_entropy < 0.025, f"pressure-entropy with mixing: the pressure error is {pressure_entropy:.4f}")
+checks.check(pressure_entropy < 0.5 * mixing, "pressure-entropy does not halve the density-entropy error")
 
-fields = {}
-for ranks in (1, 2, 3):
-    out = contact_run(f"ranks{ranks}", 32, "hydro mixing", 0.25, ranks=ranks)
-    fields[ranks] = by_id(read_snapshot(out / "snapshot_001.hdf5"))[0]
-for ranks in (1, 3):
-    for field in ("InternalEnergy", "Velocities", "MixingAlphaU"):
-        a, b = fields[2][field], fields[ranks][field]
-        diff = np.max(np.abs(a - b)) / max(np.max(np.abs(a)), 1e-300)
-        checks.check(diff < 1e-6, f"{field}: {ranks} and 2 ranks differ by {diff:.2e}")
-print("1-3 ranks compared (n = 32, t = 0.25)")
+for formulation in ("density-entropy", "pressure-entropy"):
+    fields = {}
+    for ranks in (1, 2, 3):
+        out = contact_run(f"ranks{ranks}_{formulation}", 32, "hydro mixing", 0.25, ranks=ranks,
+                          formulation=formulation)
+        fields[ranks] = by_id(read_snapshot(out / "snapshot_001.hdf5"))[0]
+    for ranks in (1, 3):
+        for field in ("InternalEnergy", "Velocities", "MixingAlphaU", "Pressure"):
+            a, b = fields[2][field], fields[ranks][field]
+            diff = np.max(np.abs(a - b)) / max(np.max(np.abs(a)), 1e-300)
+            checks.check(diff < 1e-6, f"{formulation}, {field}: {ranks} and 2 ranks differ by {diff:.2e}")
+    print(f"{formulation}: 1-3 ranks compared (n = 32, t = 0.25)")
 checks.finish()

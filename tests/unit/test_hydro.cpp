@@ -249,3 +249,141 @@ TEST(Hydro, UniformLatticeHasUnitDensityAndNoForce) {
     EXPECT_LT(worst_acc, 1e-11) << kernel_name(type);
   }
 }
+
+namespace {
+
+// The thermal energy of every particle of `all` at positions x, by brute force, each H
+// solved afresh from the density constraint (4/3 pi H^3 rho = N m, to round-off):
+// density-entropy E = sum m A rho^(gamma-1) / (gamma-1); pressure-entropy E = sum m a
+// y^(gamma-1) / (gamma-1) with a = A^(1/gamma), y = sum_j m_j a_j W(r, H) (Hopkins 2013).
+double brute_force_energy(const AllGas& all, const std::vector<Vec3>& x, const Box& box, const Kernel& kernel,
+                          double neighbours, double gamma, bool pressure_entropy, const std::vector<double>& H_start) {
+  const std::size_t n = x.size();
+  double energy = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    double H = H_start[k];
+    double rho = 0, y = 0;
+    for (int it = 0; it < 50; ++it) {
+      double drho = 0;
+      rho = y = 0;
+      for (std::size_t j = 0; j < n; ++j) {
+        const double r = norm(box.nearest_image(x[k] - x[j]));
+        double w, dw_dH;
+        kernel.value_and_derivative_support(r, H, w, dw_dH);
+        rho += all.mass[j] * w;
+        drho += all.mass[j] * dw_dH;
+        y += all.mass[j] * std::pow(all.entropy[j], 1 / gamma) * w;
+      }
+      const double g = 4.0 / 3.0 * M_PI * H * H * H * rho - neighbours * all.mass[k];
+      const double dg = 4.0 / 3.0 * M_PI * (3 * H * H * rho + H * H * H * drho);
+      const double step = g / dg;
+      H -= step;
+      if (std::abs(step) < 1e-14 * H) break;
+    }
+    energy += pressure_entropy
+                  ? all.mass[k] * std::pow(all.entropy[k], 1 / gamma) * std::pow(y, gamma - 1) / (gamma - 1)
+                  : all.mass[k] * all.entropy[k] * std::pow(rho, gamma - 1) / (gamma - 1);
+  }
+  return energy;
+}
+
+}  // namespace
+
+TEST(Hydro, PressureForceIsTheGradientOfTheThermalEnergy) {
+  // Both formulations' equations of motion derive from their Lagrangian: m_i dv_i/dt =
+  // -dE/dx_i with H tied to the density. Checked against central differences of E,
+  // computed by brute force (H re-solved for every particle), on a cloud whose entropy
+  // jumps by 10 across a plane (a contact, where the pressure-entropy sums differ most).
+  for (SphFormulation formulation : {SphFormulation::DensityEntropy, SphFormulation::PressureEntropy}) {
+    HydroSettings settings;
+    settings.formulation = formulation;
+    settings.neighbours = 40;
+    settings.neighbour_deviation = 1e-10;
+    settings.viscosity_switch = ViscositySwitch::None;
+    settings.viscosity_alpha = 0;  // the pressure force alone
+    Scene s(settings);
+    fill_random_gas(s, 400, 7);
+    if (s.comm.is_root()) {
+      auto pos = s.store.get<Vec3>(s.store.core().position);
+      auto u = s.store.get<double>(s.store.core().internal_energy);
+      for (std::size_t i = 0; i < s.store.gas_count(); ++i) u[i] *= pos[i].x < 0.5 ? 1.0 : 10.0;
+    }
+    s.start();
+    s.forces();
+    const Hydro::Fields& f = s.hydro->fields();
+    AllGas all = gather_gas(s.comm, s.store, f.entropy);
+    const std::size_t n = all.id.size();
+    std::map<std::uint64_t, std::size_t> index_of;
+    for (std::size_t k = 0; k < n; ++k) index_of[all.id[k]] = k;
+    std::vector<double> H_all(n, 0.0);
+    auto ids = s.store.get<std::uint64_t>(s.store.core().id);
+    auto H = s.store.get<double>(f.smoothing_length);
+    for (std::size_t i = 0; i < s.store.gas_count(); ++i) H_all[index_of[ids[i]]] = H[i];
+    s.comm.sum_in_place(std::span<double>(H_all));
+    Kernel kernel(KernelType::Cubic, 3);
+    auto acc = s.store.get<Vec3>(s.store.core().acceleration);
+    const bool pe = formulation == SphFormulation::PressureEntropy;
+    double worst = 0;
+    // A few particles per rank: near the entropy jump (x ~ 0.5) and away from it.
+    for (std::size_t i = 0; i < s.store.gas_count(); i += std::max<std::size_t>(1, s.store.gas_count() / 6)) {
+      const std::size_t k = index_of[ids[i]];
+      const double delta = 1e-6;
+      Vec3 gradient{0, 0, 0};
+      for (int axis = 0; axis < 3; ++axis) {
+        std::vector<Vec3> x = all.position;
+        x[k][axis] += delta;
+        const double plus = brute_force_energy(all, x, s.box, kernel, settings.neighbours, settings.gamma, pe, H_all);
+        x[k][axis] -= 2 * delta;
+        const double minus = brute_force_energy(all, x, s.box, kernel, settings.neighbours, settings.gamma, pe, H_all);
+        gradient[axis] = (plus - minus) / (2 * delta);
+      }
+      const Vec3 expected = gradient * (-1.0 / all.mass[k]);
+      worst = std::max(worst, norm(acc[i] - expected) / norm(expected));
+    }
+    worst = s.comm.max(worst);
+    // Central differences of a smooth E with delta 1e-6 of a spacing ~0.1: ~1e-8 relative.
+    EXPECT_LT(worst, 1e-6) << (pe ? "pressure-entropy" : "density-entropy");
+    if (s.comm.is_root()) std::printf("%s: largest relative difference from -dE/dx / m: %.2e\n",
+                                      pe ? "pressure-entropy" : "density-entropy", worst);
+  }
+}
+
+TEST(Hydro, PressureEntropyForcesConserveMomentumAndMatchTheSums) {
+  // Pressure-entropy: total momentum change of the cloud zero to round-off, and rho_bar =
+  // y / a of every particle against the direct sum y = sum_j m_j A_j^(1/gamma) W(r, H_i).
+  HydroSettings settings;
+  settings.formulation = SphFormulation::PressureEntropy;
+  settings.neighbours = 40;
+  Scene s(settings);
+  fill_random_gas(s, 3000, 5);
+  s.start();
+  s.forces();
+  const Hydro::Fields& f = s.hydro->fields();
+  AllGas all = gather_gas(s.comm, s.store, f.entropy);
+  auto acc = s.store.get<Vec3>(s.store.core().acceleration);
+  auto mass = s.store.get<double>(s.store.core().mass);
+  auto pos = s.store.get<Vec3>(s.store.core().position);
+  auto H = s.store.get<double>(f.smoothing_length);
+  auto A = s.store.get<double>(f.entropy);
+  auto eos_rho = s.store.get<double>(f.eos_density);
+  Kernel kernel(KernelType::Cubic, 3);
+  const double gamma = settings.gamma;
+  double p[4] = {0, 0, 0, 0}, worst = 0;
+  for (std::size_t i = 0; i < s.store.gas_count(); ++i) {
+    p[0] += mass[i] * acc[i].x;
+    p[1] += mass[i] * acc[i].y;
+    p[2] += mass[i] * acc[i].z;
+    p[3] += mass[i] * norm(acc[i]);
+    if (i % 10) continue;
+    double y = 0;
+    for (std::size_t m = 0; m < all.id.size(); ++m)
+      y += all.mass[m] * std::pow(all.entropy[m], 1 / gamma) *
+           kernel.value(norm(s.box.nearest_image(pos[i] - all.position[m])), H[i]);
+    worst = std::max(worst, std::abs(eos_rho[i] - y / std::pow(A[i], 1 / gamma)) / eos_rho[i]);
+  }
+  s.comm.sum_in_place(std::span<double>(p, 4));
+  worst = s.comm.max(worst);
+  ASSERT_GT(p[3], 0);
+  EXPECT_LT(std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / p[3], 1e-12);
+  EXPECT_LT(worst, 1e-12);
+}

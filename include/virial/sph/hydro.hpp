@@ -8,7 +8,9 @@
 // pressure; the force loop builds the pair list (every j with r < max(H_i, H_j)) and
 // evaluates the equation of motion with Monaghan's (1997) signal-velocity viscosity,
 // Balsara or Cullen & Dehnen (2010) switch, and the entropy rate from viscosity alone.
-// Pressure comes from the entropy function A = P / rho^gamma.
+// Pressure comes from the entropy function A = P / rho^gamma. SphFormulation
+// pressure-entropy (Hopkins 2013) takes P = A rho_bar^gamma from the smoothed pressure sum
+// instead (pair_physics.hpp), with H still set by the mass density.
 //
 // Comoving runs (settings.comoving; Springel 2005, section 3): densities, smoothing
 // lengths and pressures are those of the comoving positions (rho_c = a^3 rho, P_c =
@@ -37,6 +39,11 @@ namespace virial {
 
 enum class ViscositySwitch { None, Balsara, CullenDehnen };
 
+// SphFormulation: the density-entropy SPH of GADGET (Springel & Hernquist 2002), or the
+// pressure-entropy SPH of Hopkins (2013), whose pressure is a smoothed sum of A^(1/gamma)
+// and so stays continuous across a contact (src/sph/pair_physics.hpp).
+enum class SphFormulation { DensityEntropy, PressureEntropy };
+
 struct HydroSettings {
   KernelType kernel = KernelType::Cubic;
   int dimensions = 3;
@@ -50,6 +57,8 @@ struct HydroSettings {
   double min_energy = 0;            // MinEgySpec, internal energy per mass
   bool limiter = true;              // Saitoh & Makino: neighbours' steps within a factor 4
   bool comoving = false;            // ComovingIntegrationOn: comoving variables (see above)
+  SphFormulation formulation = SphFormulation::DensityEntropy;
+  bool pressure_entropy() const { return formulation == SphFormulation::PressureEntropy; }
   static HydroSettings from_parameters(const ParameterSet& params);
 };
 
@@ -114,6 +123,13 @@ class Hydro {
     std::span<const std::uint32_t> offsets, neighbours;
     std::span<const Vec3> positions;
     std::span<const double> mass, density, support, pressure;  // m, rho, H, P
+    // The density of the equation of state: u = P / ((gamma-1) eos_density) and
+    // dA = (gamma-1) du / eos_density^(gamma-1). It is rho, or rho_bar in pressure-entropy runs.
+    std::span<const double> eos_density;
+    // Local gas [0, local): the entropy change per unit of u added, dA_i / du_i, such that
+    // the total thermal energy changes by m_i du_i ((gamma-1) / rho^(gamma-1), or its
+    // pressure-entropy form, pair_physics.hpp). Valid for the rows' particles.
+    std::span<const double> entropy_per_energy;
     // Per pair (parallel to neighbours): r_ij and the kernel-averaged radial gradient
     // over r, (dW/dr(r, H_i) + dW/dr(r, H_j)) / (2 r) (<= 0; 0 at r = 0), the factor the
     // modules' Brookshaw-type second derivatives share.
@@ -132,12 +148,20 @@ class Hydro {
   struct Fields {
     FieldId smoothing_length, density, entropy, entropy_rate, pressure, grad_h, div_v, curl_v, signal_speed, alpha;
     FieldId hydro_acceleration = -1;  // comoving runs only
+    // Pressure-entropy runs only: the EOS density rho_bar = y / A^(1/gamma) (P = A rho_bar^gamma,
+    // u = P / ((gamma-1) rho_bar)) and the grad-h correction F of the pressure sum.
+    FieldId eos_density = -1, weight_correction = -1;
   };
+  // The density of the equation of state of gas particle i: Density, or in pressure-entropy
+  // runs rho_bar (u = A rho^(gamma-1) / (gamma-1) with this rho).
+  double eos_density(const ParticleStore& store, std::size_t i) const;
   const Fields& fields() const { return fields_; }
 
   struct Work;  // the per-step working set (src/sph/hydro.cpp)
 
  private:
+  // Pressure-entropy runs: A from the ICs' u through rho_bar, iterated (start()).
+  void start_pressure_entropy(ParticleStore& store, const HilbertMapping& mapping, const Timeline& timeline, Ticks now);
   HydroSettings settings_;
   const Communicator& comm_;
   Box box_;

@@ -82,7 +82,7 @@ void ThermalConduction::implicit_update(StepContext& ctx) {
   std::vector<double> elapsed(work, 0.0), u(work), kappa(work, 0.0);
   for (std::size_t i : pairs.particles) elapsed[i] = 2 * (now - ctx.timeline.time(vticks[i]));
   ctx.hydro.refresh_ghosts(elapsed);
-  for (std::size_t k = 0; k < work; ++k) u[k] = pairs.pressure[k] / ((gamma - 1) * pairs.density[k]);
+  for (std::size_t k = 0; k < work; ++k) u[k] = pairs.pressure[k] / ((gamma - 1) * pairs.eos_density[k]);
 
   // Conductivities of the active particles; |grad u| (for saturation) by the SPH
   // gradient (1/rho_i) sum_j m_j (u_j - u_i) grad_i W(r, H_i) over every neighbour.
@@ -143,7 +143,8 @@ void ThermalConduction::implicit_update(StepContext& ctx) {
                                 last_solve_.iterations, last_solve_.relative_residual, settings_.solver.tolerance,
                                 now));
 
-  // u' into the entropy: A changes by (gamma - 1) du / rho^(gamma - 1) at this sync point.
+  // u' into the entropy: A changes by du times dA/du ((gamma - 1) / rho^(gamma - 1), or its
+  // pressure-entropy form) at this sync point.
   auto A = ctx.store.get<double>(ctx.hydro.fields().entropy);
   auto ids = ctx.store.get<std::uint64_t>(ctx.store.core().id);
   double injected = 0;
@@ -156,7 +157,7 @@ void ThermalConduction::implicit_update(StepContext& ctx) {
                        static_cast<unsigned long long>(ids[i]), pairs.positions[i].x, pairs.positions[i].y,
                        pairs.positions[i].z, x[row], u[i]);
     const double du = x[row] - u[i];
-    A[i] += (gamma - 1) * du / std::pow(pairs.density[i], gamma - 1);
+    A[i] += pairs.entropy_per_energy[i] * du;
     injected += pairs.mass[i] * du;
   }
   if (std::string first = ctx.comm.first_nonempty(failure); !first.empty()) throw NumericalError(first);

@@ -40,7 +40,7 @@ void ArtificialConduction::compute(StepContext& ctx) {
   const double gamma = settings_.gamma;
   const std::size_t work = pairs.work_size(), rows = pairs.particles.size();
   std::vector<double> u(work), alpha(work);
-  for (std::size_t k = 0; k < work; ++k) u[k] = pairs.pressure[k] / ((gamma - 1) * pairs.density[k]);
+  for (std::size_t k = 0; k < work; ++k) u[k] = pairs.pressure[k] / ((gamma - 1) * pairs.eos_density[k]);
   auto stored_alpha = ctx.store.get<double>(alpha_field_);
   auto vticks = ctx.store.get<std::int64_t>(ctx.store.core().velocity_ticks);
   const double now = ctx.timeline.time(ctx.now);
@@ -62,7 +62,7 @@ void ArtificialConduction::compute(StepContext& ctx) {
     } else {
       // The step that just ended (twice the time since the mid-step kick), 0 at TimeBegin.
       const double dt = ctx.first_step ? 0.0 : 2 * (now - ctx.timeline.time(vticks[i]));
-      const double sound_speed = std::sqrt(gamma * pairs.pressure[i] / pairs.density[i]);
+      const double sound_speed = std::sqrt(gamma * pairs.pressure[i] / pairs.eos_density[i]);
       stored_alpha[i] = mixing::price_switch(stored_alpha[i], pairs.support[i], laplace, u[i], sound_speed, dt,
                                              settings_.alpha_min, settings_.alpha);
     }
@@ -82,7 +82,7 @@ void ArtificialConduction::compute(StepContext& ctx) {
                                    mixing::signal_speed(pairs.pressure[i], pairs.pressure[j], rho_ij), u[i], u[j],
                                    pairs.mean_gradient_over_r[q] * pairs.separation[q]);
     }
-    rate[i] += (gamma - 1) / std::pow(pairs.density[i], gamma - 1) * du_dt;
+    rate[i] += pairs.entropy_per_energy[i] * du_dt;
     // The energy column: this rate over the step that just ended (an estimate; the
     // rate acts over the step that begins now).
     injected += pairs.mass[i] * du_dt * 2 * (now - ctx.timeline.time(vticks[i]));
