@@ -283,18 +283,20 @@ struct Neighbour {
 // image taken once per group, not once per pair) in separate coordinate arrays, so that
 // each member's distance filter is a loop the compiler vectorises.
 struct CandidateSet {
-  std::vector<double> x, y, z, r2;
+  std::vector<double> x, y, z, r2, mass;
   std::vector<std::uint32_t> index;
   void clear() {
     x.clear();
     y.clear();
     z.clear();
+    mass.clear();
     index.clear();
   }
-  void add(const Vec3& offset, std::uint32_t j) {
+  void add(const Vec3& offset, std::uint32_t j, double m) {
     x.push_back(offset.x);
     y.push_back(offset.y);
     z.push_back(offset.z);
+    mass.push_back(m);
     index.push_back(j);
   }
   std::size_t size() const { return index.size(); }
@@ -311,6 +313,23 @@ struct CandidateSet {
       out[c] = dx * dx + dy * dy + dz * dz;
     }
   }
+  // The places c (in order) with r2[c] < limit2, compacted without a branch: a filter
+  // that branches mispredicts on the fifth of the candidates that pass.
+  std::span<const std::uint32_t> closer_than(double limit2) {
+    const std::size_t n = size();
+    if (selected.size() < n) selected.resize(n);
+    const double* __restrict d2 = r2.data();
+    std::uint32_t* __restrict out = selected.data();
+    std::size_t count = 0;
+    for (std::size_t c = 0; c < n; ++c) {
+      out[count] = static_cast<std::uint32_t>(c);
+      count += d2[c] < limit2;
+    }
+    return {selected.data(), count};
+  }
+
+ private:
+  std::vector<std::uint32_t> selected;  // closer_than's result
 };
 
 constexpr double kCandidateFactor = 1.1;  // candidates are gathered this far beyond H
@@ -434,7 +453,8 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
       const bool relative = fits_nearest_image(box, leaf, radius);
       candidates.clear();
       w.near_box(leaf.lo, leaf.hi, radius, false, [&](std::uint32_t j) {
-        candidates.add(relative ? box.nearest_image(w.positions[j] - leaf_centre) : w.positions[j], j);
+        candidates.add(relative ? box.nearest_image(w.positions[j] - leaf_centre) : w.positions[j], j,
+                       w.state[j].mass);
       });
       for (std::uint32_t i : members) {
         const Vec3 centre = w.positions[i];
@@ -445,13 +465,14 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
           if (r_max <= radius) {
             if (relative) {
               candidates.distances_from(offset);
-              for (std::size_t c = 0; c < candidates.size(); ++c)
-                if (candidates.r2[c] < r2_max) {
-                  const std::uint32_t j = candidates.index[c];
-                  list.push_back({j, std::sqrt(candidates.r2[c]), w.state[j].mass,
-                                  Vec3{offset.x - candidates.x[c], offset.y - candidates.y[c],
-                                       offset.z - candidates.z[c]}});
-                }
+              const std::span<const std::uint32_t> inside = candidates.closer_than(r2_max);
+              list.resize(inside.size());
+              Neighbour* __restrict out = list.data();
+              for (std::size_t k = 0; k < inside.size(); ++k) {
+                const std::uint32_t c = inside[k];
+                out[k] = {candidates.index[c], std::sqrt(candidates.r2[c]), candidates.mass[c],
+                          Vec3{offset.x - candidates.x[c], offset.y - candidates.y[c], offset.z - candidates.z[c]}};
+              }
             } else {
               for (std::uint32_t j : candidates.index) {
                 const Vec3 dx = box.nearest_image(centre - w.positions[j]);
@@ -623,7 +644,7 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
     w.near_box(leaf.lo, leaf.hi, radius, true, [&](std::uint32_t j) {
       widest = std::max(widest, w.support[j]);
       cache.push_back(w.state[j]);
-      near.add(w.positions[j], j);
+      near.add(w.positions[j], j, w.state[j].mass);
     });
     const bool relative = fits_nearest_image(box_, leaf, widest);
     for (std::size_t c = 0; c < cache.size(); ++c) {
