@@ -283,39 +283,58 @@ struct Neighbour {
 // image taken once per group, not once per pair) in separate coordinate arrays, so that
 // each member's distance filter is a loop the compiler vectorises.
 struct CandidateSet {
-  std::vector<double> x, y, z, r2, mass;
+  std::vector<double> x, y, z, r2, mass, support2;  // support2: H_j^2
   std::vector<std::uint32_t> index;
   void clear() {
     x.clear();
     y.clear();
     z.clear();
     mass.clear();
+    support2.clear();
     index.clear();
   }
-  void add(const Vec3& offset, std::uint32_t j, double m) {
+  void add(const Vec3& offset, std::uint32_t j, double m, double support) {
     x.push_back(offset.x);
     y.push_back(offset.y);
     z.push_back(offset.z);
     mass.push_back(m);
+    support2.push_back(support * support);
     index.push_back(j);
   }
   std::size_t size() const { return index.size(); }
-  // r2[c] = |p - candidate c|^2 for every candidate.
-  void distances_from(const Vec3& p) {
+  // r2[c] = |p - candidate c|^2 for every candidate; with `wrap`, of the nearest image
+  // (candidates at absolute positions, a group too wide for relative ones).
+  void distances_from(const Vec3& p, const Box* wrap = nullptr) {
     const std::size_t n = size();
     r2.resize(n);
     const double* __restrict cx = x.data();
     const double* __restrict cy = y.data();
     const double* __restrict cz = z.data();
     double* __restrict out = r2.data();
+    if (wrap) {
+      for (std::size_t c = 0; c < n; ++c) out[c] = norm2(wrap->nearest_image(p - Vec3{cx[c], cy[c], cz[c]}));
+      return;
+    }
     for (std::size_t c = 0; c < n; ++c) {
       const double dx = p.x - cx[c], dy = p.y - cy[c], dz = p.z - cz[c];
       out[c] = dx * dx + dy * dy + dz * dz;
     }
   }
-  // The places c (in order) with r2[c] < limit2, compacted without a branch: a filter
-  // that branches mispredicts on the fifth of the candidates that pass.
+  // The places c (in order) with r2[c] < limit2: the density's neighbours.
   std::span<const std::uint32_t> closer_than(double limit2) {
+    return select([limit2](std::size_t) { return limit2; });
+  }
+  // The places c with r2[c] < max(support_i2, H_c^2): the force's pairs.
+  std::span<const std::uint32_t> within_either_support(double support_i2) {
+    const double* __restrict s2 = support2.data();
+    return select([support_i2, s2](std::size_t c) { return std::max(support_i2, s2[c]); });
+  }
+
+ private:
+  // Compacts the places c with r2[c] < limit2_of(c) without a branch: a filter that
+  // branches mispredicts on the fifth of the candidates that pass.
+  template <class Limit>
+  std::span<const std::uint32_t> select(Limit limit2_of) {
     const std::size_t n = size();
     if (selected.size() < n) selected.resize(n);
     const double* __restrict d2 = r2.data();
@@ -323,13 +342,11 @@ struct CandidateSet {
     std::size_t count = 0;
     for (std::size_t c = 0; c < n; ++c) {
       out[count] = static_cast<std::uint32_t>(c);
-      count += d2[c] < limit2;
+      count += d2[c] < limit2_of(c);
     }
     return {selected.data(), count};
   }
-
- private:
-  std::vector<std::uint32_t> selected;  // closer_than's result
+  std::vector<std::uint32_t> selected;  // the last selection
 };
 
 constexpr double kCandidateFactor = 1.1;  // candidates are gathered this far beyond H
@@ -454,7 +471,7 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
       candidates.clear();
       w.near_box(leaf.lo, leaf.hi, radius, false, [&](std::uint32_t j) {
         candidates.add(relative ? box.nearest_image(w.positions[j] - leaf_centre) : w.positions[j], j,
-                       w.state[j].mass);
+                       w.state[j].mass, w.support[j]);
       });
       for (std::uint32_t i : members) {
         const Vec3 centre = w.positions[i];
@@ -644,7 +661,7 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
     w.near_box(leaf.lo, leaf.hi, radius, true, [&](std::uint32_t j) {
       widest = std::max(widest, w.support[j]);
       cache.push_back(w.state[j]);
-      near.add(w.positions[j], j, w.state[j].mass);
+      near.add(w.positions[j], j, w.state[j].mass, w.support[j]);
     });
     const bool relative = fits_nearest_image(box_, leaf, widest);
     for (std::size_t c = 0; c < cache.size(); ++c) {
@@ -662,15 +679,13 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
       Vec3 a{0, 0, 0};
       double dA = 0, vmax = 0;
       int min_bin = kMaxTimeBin;
-      near.distances_from(si.position);
-      for (std::size_t c = 0; c < cache.size(); ++c) {
+      near.distances_from(si.position, relative ? nullptr : &box_);
+      for (const std::uint32_t c : near.within_either_support(support_i2)) {
         const sph::ForceState& sj = cache[c];
-        const Vec3 dx = relative ? si.position - sj.position : box_.nearest_image(si.position - sj.position);
-        const double r2 = relative ? near.r2[c] : norm2(dx);
-        if (r2 >= support_i2 && r2 >= sj.support * sj.support) continue;
         const std::uint32_t j = near.index[c];
         if (j == i) continue;
-        const double r = std::sqrt(r2);
+        const Vec3 dx = relative ? si.position - sj.position : box_.nearest_image(si.position - sj.position);
+        const double r = std::sqrt(near.r2[c]);
         const double dW_i = r < si.support ? si.gradient_norm * kernel_.shape_derivative(r * si.inv_support) : 0.0;
         const double dW_j = r < sj.support ? sj.gradient_norm * kernel_.shape_derivative(r * sj.inv_support) : 0.0;
         const sph::PairForce f = sph::pair_force(si, sj, dx, r, dW_i, dW_j, gamma_factor, e);
