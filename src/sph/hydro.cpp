@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "pair_physics.hpp"
 #include "virial/core/errors.hpp"
@@ -321,28 +324,37 @@ struct CandidateSet {
     }
   }
   // The places c (in order) with r2[c] < limit2: the density's neighbours.
-  std::span<const std::uint32_t> closer_than(double limit2) {
-    return select([limit2](std::size_t) { return limit2; });
-  }
+  std::span<const std::uint32_t> closer_than(double limit2) { return select(limit2, nullptr); }
   // The places c with r2[c] < max(support_i2, H_c^2): the force's pairs.
   std::span<const std::uint32_t> within_either_support(double support_i2) {
-    const double* __restrict s2 = support2.data();
-    return select([support_i2, s2](std::size_t c) { return std::max(support_i2, s2[c]); });
+    return select(support_i2, support2.data());
   }
 
  private:
-  // Compacts the places c with r2[c] < limit2_of(c) without a branch: a filter that
-  // branches mispredicts on the fifth of the candidates that pass.
-  template <class Limit>
-  std::span<const std::uint32_t> select(Limit limit2_of) {
+  // Compacts the places c with r2[c] < max(limit2, column_limit2[c]) (limit2 alone without
+  // a column) without a branch: a filter that branches mispredicts on the fifth of the
+  // candidates that pass. With AVX-512, eight places a step (compare, compress-store).
+  std::span<const std::uint32_t> select(double limit2, const double* column_limit2) {
     const std::size_t n = size();
     if (selected.size() < n) selected.resize(n);
     const double* __restrict d2 = r2.data();
     std::uint32_t* __restrict out = selected.data();
-    std::size_t count = 0;
-    for (std::size_t c = 0; c < n; ++c) {
+    std::size_t count = 0, c = 0;
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+    const __m512d own = _mm512_set1_pd(limit2);
+    const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    for (; c + 8 <= n; c += 8) {
+      const __m512d distance2 = _mm512_loadu_pd(d2 + c);
+      __mmask8 inside = _mm512_cmp_pd_mask(distance2, own, _CMP_LT_OQ);
+      if (column_limit2) inside |= _mm512_cmp_pd_mask(distance2, _mm512_loadu_pd(column_limit2 + c), _CMP_LT_OQ);
+      const __m256i places = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(c)), step);
+      _mm256_mask_compressstoreu_epi32(out + count, inside, places);
+      count += static_cast<std::size_t>(__builtin_popcount(inside));
+    }
+#endif
+    for (; c < n; ++c) {
       out[count] = static_cast<std::uint32_t>(c);
-      count += d2[c] < limit2_of(c);
+      count += d2[c] < (column_limit2 ? std::max(limit2, column_limit2[c]) : limit2);
     }
     return {selected.data(), count};
   }
