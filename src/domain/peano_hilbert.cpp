@@ -67,6 +67,9 @@ std::uint64_t skilling_key(std::uint32_t ix, std::uint32_t iy, std::uint32_t iz)
 // and each octant's digit and next state are read off the slow key.
 struct HilbertMachine {
   std::vector<std::array<std::uint8_t, 8>> digit, next;
+  // Two levels a step, composed from the tables above: index 8 o1 + o2 for the octants
+  // of the upper and the lower level (half the dependent table look-ups per key).
+  std::vector<std::array<std::uint8_t, 64>> digit_pair, next_pair;
 
   static int digit_at(std::uint64_t key, int level) {  // level 1 = the top digit
     return static_cast<int>((key >> (3 * (kHilbertBits - level))) & 7u);
@@ -112,6 +115,15 @@ struct HilbertMachine {
         next[s][o] = static_cast<std::uint8_t>(id);
       }
     }
+    digit_pair.resize(states.size());
+    next_pair.resize(states.size());
+    for (std::size_t s = 0; s < states.size(); ++s)
+      for (int o1 = 0; o1 < 8; ++o1)
+        for (int o2 = 0; o2 < 8; ++o2) {
+          const unsigned middle = next[s][o1];
+          digit_pair[s][8 * o1 + o2] = static_cast<std::uint8_t>((digit[s][o1] << 3) | digit[middle][o2]);
+          next_pair[s][8 * o1 + o2] = next[middle][o2];
+        }
   }
 };
 
@@ -119,12 +131,19 @@ struct HilbertMachine {
 
 std::uint64_t hilbert_key(std::uint32_t ix, std::uint32_t iy, std::uint32_t iz) {
   static const HilbertMachine machine;  // derived at first use (thread-safe static)
+  auto octant = [&](int b) { return (((ix >> b) & 1u) << 2) | (((iy >> b) & 1u) << 1) | ((iz >> b) & 1u); };
   std::uint64_t key = 0;
   unsigned state = 0;
-  for (int b = kHilbertBits - 1; b >= 0; --b) {
-    const unsigned octant = (((ix >> b) & 1u) << 2) | (((iy >> b) & 1u) << 1) | ((iz >> b) & 1u);
-    key = (key << 3) | machine.digit[state][octant];
-    state = machine.next[state][octant];
+  int b = kHilbertBits - 1;
+  if (kHilbertBits % 2 == 1) {  // the top level alone, then pairs of levels
+    key = machine.digit[0][octant(b)];
+    state = machine.next[0][octant(b)];
+    --b;
+  }
+  for (; b > 0; b -= 2) {
+    const unsigned pair = 8 * octant(b) + octant(b - 1);
+    key = (key << 6) | machine.digit_pair[state][pair];
+    state = machine.next_pair[state][pair];
   }
   return key;
 }
