@@ -383,10 +383,12 @@ bool kernel_fits_box(const Box& box, double support) {
 
 // Iterates H_i until the weighted neighbour number matches (Newton-Raphson on the kernel
 // mass, bracketed; bisection when Newton leaves the bracket). `gather(radius, list)`
-// fills the neighbours within a radius; it is called again only when H outgrows it.
+// fills the neighbours within a radius; `near` reaches `radius`, and is gathered again
+// only when H outgrows it: to `regather_radius` if that covers H, else beyond H.
 template <class Gather>
 DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel& kernel, const HydroSettings& s,
-                               std::vector<Neighbour>& near, double radius, double coverage, Gather&& gather) {
+                               std::vector<Neighbour>& near, double radius, double regather_radius, double coverage,
+                               Gather&& gather) {
   const int d = s.dimensions;
   const double ball = unit_ball_volume(d);
   const double mass_i = w.state[i].mass;
@@ -404,7 +406,7 @@ DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel
       return out;
     }
     if (H > radius) {
-      radius = kCandidateFactor * H;
+      radius = H <= regather_radius ? regather_radius : kCandidateFactor * H;
       gather(radius, near);
     }
     // One pass gives the density, its H derivative and (for when this H is the answer)
@@ -517,12 +519,15 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
             });
           }
         };
-        const double own_radius = kCandidateFactor * w.support[i];
-        gather(own_radius, near);
+        // The first list reaches the first H only: most particles converge there, and that
+        // pass then skips no neighbour (no mispredicted branch). A larger H gathers to
+        // kCandidateFactor times the first H or more, the list the sums saw before.
+        gather(w.support[i], near);
         // On one rank every neighbour is here; on more, up to the region's reach.
         const double coverage = comm.size() > 1 && !w.regions.empty() ? w.regions[w.region_of[i]].reach
                                                                        : std::numeric_limits<double>::infinity();
-        DensityResult r = converge_density(i, w, kernel, s, near, own_radius, coverage, gather);
+        DensityResult r =
+            converge_density(i, w, kernel, s, near, w.support[i], kCandidateFactor * w.support[i], coverage, gather);
         if (r.uncovered) {
           // Widen this region's reach and start again after a wider import, from the same
           // H: the particle then follows the path it would take on one rank.
