@@ -843,8 +843,13 @@ void Hydro::wake_neighbours(ParticleStore& store, const Timeline& timeline, Tick
     std::int32_t allowed;
   };
   std::vector<std::vector<Message>> messages(comm_.size());
+  // A row whose allowed bin is no smaller than every gas particle's bin wakes nobody.
+  std::int32_t largest_bin = 0;
+  for (std::size_t j = 0; j < w.local; ++j) largest_bin = std::max(largest_bin, bins[j]);
+  largest_bin = comm_.max(largest_bin);
   for (std::size_t k = 0; k < w.pair_particles.size(); ++k) {
     const int allowed = bins[w.pair_particles[k]] + 2;
+    if (allowed >= largest_bin) continue;
     for (std::uint32_t q = w.pair_offsets[k]; q < w.pair_offsets[k + 1]; ++q) {
       const std::uint32_t j = w.pair_neighbours[q];
       if (j < w.local) wake(j, allowed);
