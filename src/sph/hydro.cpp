@@ -103,7 +103,8 @@ struct Hydro::Work {
     }
   }
   // Members of a group at most: on the Sod benchmark 16 costs 1.7x, 32 to 128 the same
-  // (the gathering walk is shared by more members, each member's filter gets longer).
+  // (the gathering walk is shared by more members, each member's filter gets longer);
+  // with the branch-free selection, 32 costs 1.27x and 128 1.08x (Sod NL 64, user time).
   static constexpr std::uint32_t kGroupSize = 64;
 };
 
@@ -332,8 +333,9 @@ struct CandidateSet {
 
  private:
   // Compacts the places c with r2[c] < max(limit2, column_limit2[c]) (limit2 alone without
-  // a column) without a branch: a filter that branches mispredicts on the fifth of the
-  // candidates that pass. With AVX-512, eight places a step (compare, compress-store).
+  // a column) without a branch: a filter that branches mispredicts often, as the eighth to
+  // fifth of the candidates that pass lie scattered. With AVX-512, eight places a step
+  // (compare, compress-store); the same selection either way.
   std::span<const std::uint32_t> select(double limit2, const double* column_limit2) {
     const std::size_t n = size();
     if (selected.size() < n) selected.resize(n);
