@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "pair_physics.hpp"
 #include "virial/core/errors.hpp"
@@ -103,7 +106,8 @@ struct Hydro::Work {
     }
   }
   // Members of a group at most: on the Sod benchmark 16 costs 1.7x, 32 to 128 the same
-  // (the gathering walk is shared by more members, each member's filter gets longer).
+  // (the gathering walk is shared by more members, each member's filter gets longer);
+  // with the branch-free selection, 32 costs 1.27x and 128 1.08x (Sod NL 64, user time).
   static constexpr std::uint32_t kGroupSize = 64;
 };
 
@@ -305,34 +309,80 @@ struct Neighbour {
 // image taken once per group, not once per pair) in separate coordinate arrays, so that
 // each member's distance filter is a loop the compiler vectorises.
 struct CandidateSet {
-  std::vector<double> x, y, z, r2;
+  std::vector<double> x, y, z, r2, mass, support2;  // support2: H_j^2
   std::vector<std::uint32_t> index;
   void clear() {
     x.clear();
     y.clear();
     z.clear();
+    mass.clear();
+    support2.clear();
     index.clear();
   }
-  void add(const Vec3& offset, std::uint32_t j) {
+  void add(const Vec3& offset, std::uint32_t j, double m, double support) {
     x.push_back(offset.x);
     y.push_back(offset.y);
     z.push_back(offset.z);
+    mass.push_back(m);
+    support2.push_back(support * support);
     index.push_back(j);
   }
   std::size_t size() const { return index.size(); }
-  // r2[c] = |p - candidate c|^2 for every candidate.
-  void distances_from(const Vec3& p) {
+  // r2[c] = |p - candidate c|^2 for every candidate; with `wrap`, of the nearest image
+  // (candidates at absolute positions, a group too wide for relative ones).
+  void distances_from(const Vec3& p, const Box* wrap = nullptr) {
     const std::size_t n = size();
     r2.resize(n);
     const double* __restrict cx = x.data();
     const double* __restrict cy = y.data();
     const double* __restrict cz = z.data();
     double* __restrict out = r2.data();
+    if (wrap) {
+      for (std::size_t c = 0; c < n; ++c) out[c] = norm2(wrap->nearest_image(p - Vec3{cx[c], cy[c], cz[c]}));
+      return;
+    }
     for (std::size_t c = 0; c < n; ++c) {
       const double dx = p.x - cx[c], dy = p.y - cy[c], dz = p.z - cz[c];
       out[c] = dx * dx + dy * dy + dz * dz;
     }
   }
+  // The places c (in order) with r2[c] < limit2: the density's neighbours.
+  std::span<const std::uint32_t> closer_than(double limit2) { return select(limit2, nullptr); }
+  // The places c with r2[c] < max(support_i2, H_c^2): the force's pairs.
+  std::span<const std::uint32_t> within_either_support(double support_i2) {
+    return select(support_i2, support2.data());
+  }
+
+ private:
+  // Compacts the places c with r2[c] < max(limit2, column_limit2[c]) (limit2 alone without
+  // a column) without a branch: a filter that branches mispredicts often, as the eighth to
+  // fifth of the candidates that pass lie scattered. With AVX-512, eight places a step
+  // (compare, compress-store); the same selection either way.
+  std::span<const std::uint32_t> select(double limit2, const double* column_limit2) {
+    const std::size_t n = size();
+    if (selected.size() < n) selected.resize(n);
+    const double* __restrict d2 = r2.data();
+    std::uint32_t* __restrict out = selected.data();
+    std::size_t count = 0, c = 0;
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+    const __m512d own = _mm512_set1_pd(limit2);
+    const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    for (; c + 8 <= n; c += 8) {
+      const __m512d distance2 = _mm512_loadu_pd(d2 + c);
+      __mmask8 inside = _mm512_cmp_pd_mask(distance2, own, _CMP_LT_OQ);
+      if (column_limit2) inside |= _mm512_cmp_pd_mask(distance2, _mm512_loadu_pd(column_limit2 + c), _CMP_LT_OQ);
+      const __m256i places = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(c)), step);
+      _mm256_mask_compressstoreu_epi32(out + count, inside, places);
+      count += static_cast<std::size_t>(__builtin_popcount(inside));
+    }
+#endif
+    for (; c < n; ++c) {
+      out[count] = static_cast<std::uint32_t>(c);
+      count += d2[c] < (column_limit2 ? std::max(limit2, column_limit2[c]) : limit2);
+    }
+    return {selected.data(), count};
+  }
+  std::vector<std::uint32_t> selected;  // the last selection
 };
 
 constexpr double kCandidateFactor = 1.1;  // candidates are gathered this far beyond H
@@ -357,11 +407,13 @@ bool kernel_fits_box(const Box& box, double support) {
 
 // Iterates H_i until the weighted neighbour number matches (Newton-Raphson on the kernel
 // mass, bracketed; bisection when Newton leaves the bracket). `gather(radius, list)`
-// fills the neighbours within a radius; it is called again only when H outgrows it.
+// fills the neighbours within a radius; `near` reaches `radius`, and is gathered again
+// only when H outgrows it: to `regather_radius` if that covers H, else beyond H.
 // kPressureEntropy: also the pressure sum y = sum_j m_j A_j^(1/gamma) W(r, H) and dy/dH.
 template <bool kPressureEntropy, class Gather>
 DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel& kernel, const HydroSettings& s,
-                               std::vector<Neighbour>& near, double radius, double coverage, Gather&& gather) {
+                               std::vector<Neighbour>& near, double radius, double regather_radius, double coverage,
+                               Gather&& gather) {
   const int d = s.dimensions;
   const double ball = unit_ball_volume(d);
   const double mass_i = w.state[i].mass;
@@ -379,7 +431,7 @@ DensityResult converge_density(std::size_t i, const Hydro::Work& w, const Kernel
       return out;
     }
     if (H > radius) {
-      radius = kCandidateFactor * H;
+      radius = H <= regather_radius ? regather_radius : kCandidateFactor * H;
       gather(radius, near);
     }
     // One pass gives the density, its H derivative and (for when this H is the answer)
@@ -470,7 +522,8 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
       const bool relative = fits_nearest_image(box, leaf, radius);
       candidates.clear();
       w.near_box(leaf.lo, leaf.hi, radius, false, [&](std::uint32_t j) {
-        candidates.add(relative ? box.nearest_image(w.positions[j] - leaf_centre) : w.positions[j], j);
+        candidates.add(relative ? box.nearest_image(w.positions[j] - leaf_centre) : w.positions[j], j,
+                       w.state[j].mass, w.support[j]);
       });
       for (std::uint32_t i : members) {
         const Vec3 centre = w.positions[i];
@@ -481,13 +534,14 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
           if (r_max <= radius) {
             if (relative) {
               candidates.distances_from(offset);
-              for (std::size_t c = 0; c < candidates.size(); ++c)
-                if (candidates.r2[c] < r2_max) {
-                  const std::uint32_t j = candidates.index[c];
-                  list.push_back({j, std::sqrt(candidates.r2[c]), w.state[j].mass,
-                                  Vec3{offset.x - candidates.x[c], offset.y - candidates.y[c],
-                                       offset.z - candidates.z[c]}});
-                }
+              const std::span<const std::uint32_t> inside = candidates.closer_than(r2_max);
+              list.resize(inside.size());
+              Neighbour* __restrict out = list.data();
+              for (std::size_t k = 0; k < inside.size(); ++k) {
+                const std::uint32_t c = inside[k];
+                out[k] = {candidates.index[c], std::sqrt(candidates.r2[c]), candidates.mass[c],
+                          Vec3{offset.x - candidates.x[c], offset.y - candidates.y[c], offset.z - candidates.z[c]}};
+              }
             } else {
               for (std::uint32_t j : candidates.index) {
                 const Vec3 dx = box.nearest_image(centre - w.positions[j]);
@@ -503,14 +557,18 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
             });
           }
         };
-        const double own_radius = kCandidateFactor * w.support[i];
-        gather(own_radius, near);
+        // The first list reaches the first H only: most particles converge there, and that
+        // pass then skips no neighbour (no mispredicted branch). A larger H gathers to
+        // kCandidateFactor times the first H or more, the list the sums saw before.
+        gather(w.support[i], near);
         // On one rank every neighbour is here; on more, up to the region's reach.
         const double coverage = comm.size() > 1 && !w.regions.empty() ? w.regions[w.region_of[i]].reach
                                                                        : std::numeric_limits<double>::infinity();
-        DensityResult r = s.pressure_entropy()
-                              ? converge_density<true>(i, w, kernel, s, near, own_radius, coverage, gather)
-                              : converge_density<false>(i, w, kernel, s, near, own_radius, coverage, gather);
+        const double own_radius = w.support[i], regather_radius = kCandidateFactor * w.support[i];
+        DensityResult r =
+            s.pressure_entropy()
+                ? converge_density<true>(i, w, kernel, s, near, own_radius, regather_radius, coverage, gather)
+                : converge_density<false>(i, w, kernel, s, near, own_radius, regather_radius, coverage, gather);
         if (r.uncovered) {
           // Widen this region's reach and start again after a wider import, from the same
           // H: the particle then follows the path it would take on one rank.
@@ -720,7 +778,7 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
     w.near_box(leaf.lo, leaf.hi, radius, true, [&](std::uint32_t j) {
       widest = std::max(widest, w.support[j]);
       cache.push_back(w.state[j]);
-      near.add(w.positions[j], j);
+      near.add(w.positions[j], j, w.state[j].mass, w.support[j]);
     });
     const bool relative = fits_nearest_image(box_, leaf, widest);
     for (std::size_t c = 0; c < cache.size(); ++c) {
@@ -743,15 +801,13 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
       Vec3 a{0, 0, 0};
       double dA = 0, vmax = 0;
       int min_bin = kMaxTimeBin;
-      near.distances_from(si.position);
-      for (std::size_t c = 0; c < cache.size(); ++c) {
+      near.distances_from(si.position, relative ? nullptr : &box_);
+      for (const std::uint32_t c : near.within_either_support(support_i2)) {
         const sph::ForceState& sj = cache[c];
-        const Vec3 dx = relative ? si.position - sj.position : box_.nearest_image(si.position - sj.position);
-        const double r2 = relative ? near.r2[c] : norm2(dx);
-        if (r2 >= support_i2 && r2 >= sj.support * sj.support) continue;
         const std::uint32_t j = near.index[c];
         if (j == i) continue;
-        const double r = std::sqrt(r2);
+        const Vec3 dx = relative ? si.position - sj.position : box_.nearest_image(si.position - sj.position);
+        const double r = std::sqrt(near.r2[c]);
         const double dW_i = r < si.support ? si.gradient_norm * kernel_.shape_derivative(r * si.inv_support) : 0.0;
         const double dW_j = r < sj.support ? sj.gradient_norm * kernel_.shape_derivative(r * sj.inv_support) : 0.0;
         const sph::PairForce f = sph::pair_force(si, sj, dx, r, dW_i, dW_j, gamma_factor, e);
@@ -909,8 +965,13 @@ void Hydro::wake_neighbours(ParticleStore& store, const Timeline& timeline, Tick
     std::int32_t allowed;
   };
   std::vector<std::vector<Message>> messages(comm_.size());
+  // A row whose allowed bin is no smaller than every gas particle's bin wakes nobody.
+  std::int32_t largest_bin = 0;
+  for (std::size_t j = 0; j < w.local; ++j) largest_bin = std::max(largest_bin, bins[j]);
+  largest_bin = comm_.max(largest_bin);
   for (std::size_t k = 0; k < w.pair_particles.size(); ++k) {
     const int allowed = bins[w.pair_particles[k]] + 2;
+    if (allowed >= largest_bin) continue;
     for (std::uint32_t q = w.pair_offsets[k]; q < w.pair_offsets[k + 1]; ++q) {
       const std::uint32_t j = w.pair_neighbours[q];
       if (j < w.local) wake(j, allowed);
