@@ -99,10 +99,12 @@ struct PairForce {
 };
 
 // Springel (2005) eqs. 7, 9-11 (GADGET-2): grad-h pressure force in the entropy
-// formulation (or its pressure-entropy form, above, through the weights) plus Monaghan's (1997) signal-velocity viscosity with a kernel-averaged
-// gradient; dW_i = dW/dr(r, H_i), dW_j = dW/dr(r, H_j). gamma_factor = (gamma-1)/rho_i^(gamma-1)
-// times e.entropy_rate. The sound speeds of the states are physical; the viscosity sees
-// the physical approach speed, Hubble flow included (comoving runs, see Expansion).
+// formulation (or its pressure-entropy form, above, through the weights) plus Monaghan's
+// (1997) signal-velocity viscosity with a kernel-averaged gradient; dW_i = dW/dr(r, H_i),
+// dW_j = dW/dr(r, H_j). gamma_factor = dA_i/du_i times e.entropy_rate: (gamma-1) /
+// rho_i^(gamma-1) (pressure-entropy runs pass 1 and apply their dA/du to the sum). The
+// sound speeds of the states are physical; the viscosity sees the physical approach
+// speed, Hubble flow included (comoving runs, see Expansion).
 inline PairForce pair_force(const ForceState& i, const ForceState& j, const Vec3& dx, double r, double dW_i,
                             double dW_j, double gamma_factor, const Expansion& e = Expansion{}) {
   const Vec3 dv = i.velocity - j.velocity;
