@@ -134,7 +134,6 @@ Hydro::Hydro(const HydroSettings& settings, const Communicator& comm, const Box&
                                            "rho_bar = y / A^(1/gamma) of pressure-entropy SPH"});
     fields_.weight_correction = store.add_field({"PressureSumCorrection", FieldType::Float64, gas, state, "",
                                                  "grad-h correction F of the pressure sum (Hopkins 2013)"});
-
   }
   if (settings_.comoving)
     fields_.hydro_acceleration =
@@ -188,7 +187,7 @@ void fill_local_state(const ParticleStore& store, const Hydro::Fields& f, const 
   auto alpha = store.get<double>(f.alpha);
   const Vec3* hydro_acc = s.comoving ? store.get<Vec3>(f.hydro_acceleration).data() : nullptr;
   const bool pressure_entropy = s.pressure_entropy();
-  const double* eos_rho = pressure_entropy ? store.get<double>(f.eos_density).data() : rho.data();
+  const double* eos_rho = store.get<double>(f.thermo_density()).data();
   const double* correction = pressure_entropy ? store.get<double>(f.weight_correction).data() : nullptr;
   for (std::size_t i = 0; i < n; ++i) {
     sph::ForceState& st = w.state[i];
@@ -211,12 +210,13 @@ void fill_local_state(const ParticleStore& store, const Hydro::Fields& f, const 
                                            st.sound_speed, H[i] * e.a)
                      : 1.0;
     st.alpha = s.viscosity_switch == ViscositySwitch::CullenDehnen ? alpha[i] : s.viscosity_alpha;
-    st.pressure_term = rho[i] > 0 ? sph::pressure_term(st) : 0;
     if (pressure_entropy) {
       st.weight = std::pow(entropy, 1 / s.gamma);
       st.weight_correction = correction[i];
-      st.pressure_term = thermo_rho > 0 ? sph::pressure_entropy_term(st.pressure, st.weight, thermo_rho) : 0;
     }
+    st.pressure_term = !(thermo_rho > 0)  ? 0
+                       : pressure_entropy ? sph::pressure_entropy_term(st.pressure, st.weight, thermo_rho)
+                                          : sph::pressure_term(st);
     st.inv_support = 1.0 / H[i];
     st.gradient_norm = kernel.normalisation() * kernel.power_d(st.inv_support) * st.inv_support;
     w.support[i] = H[i];
@@ -659,31 +659,28 @@ void Hydro::start_pressure_entropy(ParticleStore& store, const HilbertMapping& m
   constexpr int kMaxPasses = 60;
   constexpr double kTolerance = 1e-10;  // largest relative change of A in the last pass
   double change = 0;
-  int pass = 0;
-  for (; pass < kMaxPasses; ++pass) {
+  int updates = 0;
+  // Every pass measures rho_bar and F of the current A; the last one, those of the final A.
+  for (bool done = false;; ++updates) {
     fill_local_state(store, fields_, settings_, kernel_, timeline, time, w);
     density_pass(comm_, mapping, box_, kernel_, settings_, w, std::vector<char>(w.local, 1), results, store);
-    change = 0;
     for (std::size_t i = 0; i < w.local; ++i) {
       eos_rho[i] = results[i].eos_density;
       correction[i] = results[i].weight_correction;
       H[i] = results[i].support;
+    }
+    if (done) break;
+    change = 0;
+    for (std::size_t i = 0; i < w.local; ++i) {
       const double next = (gamma - 1) * u[i] / std::pow(eos_rho[i], gamma - 1);
       change = std::max(change, std::abs(next - A[i]) / A[i]);
       A[i] = next;
     }
     change = comm_.max(change);
-    if (change < kTolerance) break;
+    done = change < kTolerance || updates + 1 == kMaxPasses;
   }
-  log::info(format("pressure-entropy start: A from the ICs' u in %d passes (last relative change %.1e)",
-                   std::min(pass + 1, kMaxPasses), change));
-  // rho_bar and F of the final A (the loop's last pass measured them with the A before).
-  fill_local_state(store, fields_, settings_, kernel_, timeline, time, w);
-  density_pass(comm_, mapping, box_, kernel_, settings_, w, std::vector<char>(w.local, 1), results, store);
-  for (std::size_t i = 0; i < w.local; ++i) {
-    eos_rho[i] = results[i].eos_density;
-    correction[i] = results[i].weight_correction;
-  }
+  log::info(format("pressure-entropy start: A from the ICs' u in %d passes (last relative change %.1e)", updates,
+                   change));
 }
 
 // ---------------------------------------------------------------- forces
@@ -756,7 +753,7 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
   w.pair_neighbours.clear();
   const double gamma = settings_.gamma;
   const bool pressure_entropy = settings_.pressure_entropy();
-  const double* eos_rho = pressure_entropy ? store.get<double>(fields_.eos_density).data() : rho.data();
+  const double* eos_rho = store.get<double>(fields_.thermo_density()).data();
   // dA/du of the rows' particles, for the modules (pair_list()).
   if (pressure_entropy) w.entropy_per_energy.assign(w.local, 0.0);
   double* entropy_per_energy = w.entropy_per_energy.data();
@@ -1036,12 +1033,12 @@ void Hydro::drift(ParticleStore& store, double dt) const {
 }
 
 double Hydro::eos_density(const ParticleStore& store, std::size_t i) const {
-  return store.get<double>(settings_.pressure_entropy() ? fields_.eos_density : fields_.density)[i];
+  return store.get<double>(fields_.thermo_density())[i];
 }
 
 void Hydro::prepare_output(ParticleStore& store, const Timeline& timeline, double time,
                            std::vector<double>& entropy_out) const {
-  auto rho = store.get<double>(settings_.pressure_entropy() ? fields_.eos_density : fields_.density);
+  auto rho = store.get<double>(fields_.thermo_density());
   auto u = store.get<double>(store.core().internal_energy);
   auto P = store.get<double>(fields_.pressure);
   entropy_out.resize(store.gas_count());
@@ -1056,7 +1053,7 @@ void Hydro::prepare_output(ParticleStore& store, const Timeline& timeline, doubl
 }
 
 double Hydro::thermal_energy(const ParticleStore& store, const Timeline& timeline, double time) const {
-  auto rho = store.get<double>(settings_.pressure_entropy() ? fields_.eos_density : fields_.density);
+  auto rho = store.get<double>(fields_.thermo_density());
   auto mass = store.get<double>(store.core().mass);
   const double to_physical = settings_.comoving ? 1 / (time * time * time) : 1.0;
   double e = 0;

@@ -151,6 +151,8 @@ class Hydro {
     // Pressure-entropy runs only: the EOS density rho_bar = y / A^(1/gamma) (P = A rho_bar^gamma,
     // u = P / ((gamma-1) rho_bar)) and the grad-h correction F of the pressure sum.
     FieldId eos_density = -1, weight_correction = -1;
+    // The density of the equation of state: EosDensity in pressure-entropy runs, else Density.
+    FieldId thermo_density() const { return eos_density >= 0 ? eos_density : density; }
   };
   // The density of the equation of state of gas particle i: Density, or in pressure-entropy
   // runs rho_bar (u = A rho^(gamma-1) / (gamma-1) with this rho).
