@@ -35,10 +35,20 @@ find_package(benchmark QUIET)
 # Everything but main() goes into one library the tests link against.
 file(GLOB_RECURSE VIRIAL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 list(FILTER VIRIAL_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
+# OFF builds virial without the physics modules (src/physics/<module>/): the registry is
+# empty and a Physics word naming one is refused. For measuring what the module machinery
+# costs a run that names none (scripts/bench/modules_overhead.py); the tests need ON.
+option(VIRIAL_PHYSICS_MODULES "compile the physics modules (conduction, mixing) in" ON)
+if(NOT VIRIAL_PHYSICS_MODULES)
+  list(FILTER VIRIAL_SOURCES EXCLUDE REGEX ".*/src/physics/[a-z_]+/.*\\.cpp$")
+endif()
 add_library(virial_lib STATIC ${VIRIAL_SOURCES})
 target_include_directories(virial_lib PUBLIC ${PROJECT_SOURCE_DIR}/include ${HDF5_C_INCLUDE_DIRS}
                            PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(virial_lib PUBLIC VIRIAL_VERSION="${PROJECT_VERSION}" ${HDF5_C_DEFINITIONS})
+if(NOT VIRIAL_PHYSICS_MODULES)
+  target_compile_definitions(virial_lib PRIVATE VIRIAL_WITHOUT_MODULES)
+endif()
 # -Wno-restrict: GCC 12 reports a false positive inside std::string at -O3 (GCC bug 105329).
 target_compile_options(virial_lib PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wno-restrict)
 target_link_libraries(virial_lib PUBLIC MPI::MPI_CXX ${HDF5_C_LIBRARIES} GSL::gsl Eigen3::Eigen
@@ -49,4 +59,8 @@ target_compile_options(virial PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
 target_link_libraries(virial PRIVATE virial_lib)
 
 enable_testing()
-add_subdirectory(tests)
+if(VIRIAL_PHYSICS_MODULES)
+  add_subdirectory(tests)
+else()
+  message(STATUS "VIRIAL_PHYSICS_MODULES=OFF: the tests are not configured (they exercise the modules)")
+endif()

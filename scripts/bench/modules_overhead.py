@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
 """What the physics modules cost: Sod (virial ics sod --nl NL --ybits 2, t = 0.1) with
-Physics hydro on this build and on a baseline build without the module machinery
-(--baseline, e.g. a build of the commit before it), then this build with conduction
+Physics hydro on this build and on a baseline build without the modules compiled in
+(--baseline: the same source configured with -DVIRIAL_PHYSICS_MODULES=OFF), then this build with conduction
 (ConductionDiffusivity 1e-3) and with mixing. Runs alternate between the binaries,
 --repeats times each, on --ranks ranks; reports the median and the minimum over runs of
 the total step wall time (sum of timings.csv's wall; the minimum is the least disturbed
 by other load) and the median of the module phase columns.
 
-    scripts/bench/modules_overhead.py --baseline /tmp/virial-base/build/virial [--nl 48] [--repeats 5]
+    cmake -S . -B /tmp/build-nomod -G Ninja -DCMAKE_BUILD_TYPE=Release -DVIRIAL_PHYSICS_MODULES=OFF
+    ninja -C /tmp/build-nomod virial
+    scripts/bench/modules_overhead.py --baseline /tmp/build-nomod/virial [--nl 48] [--repeats 5]
 
 A benchmark, not a test: the machine is shared and noisy; quote medians and ratios.
 """
@@ -43,7 +45,7 @@ def one_run(binary, work, tag, physics, ranks, extra):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--baseline", required=True, help="virial binary built without the module machinery")
+    ap.add_argument("--baseline", required=True, help="virial binary built with -DVIRIAL_PHYSICS_MODULES=OFF")
     ap.add_argument("--binary", default=str(REPO / "build" / "virial"))
     ap.add_argument("--nl", type=int, default=48)
     ap.add_argument("--ranks", type=int, default=2)

@@ -4,8 +4,10 @@
 
 #include <functional>
 
+#ifndef VIRIAL_WITHOUT_MODULES
 #include "conduction/conduction.hpp"
 #include "mixing/mixing.hpp"
+#endif
 
 namespace virial {
 namespace {
@@ -16,8 +18,13 @@ struct ModuleEntry {
   std::function<std::unique_ptr<Module>(const ParameterSet&, const Units&, Hydro&, ParticleStore&)> make;
 };
 
+// The words of the modules in src/physics/; a build configured with
+// -DVIRIAL_PHYSICS_MODULES=OFF has none of them in entries().
+const std::vector<std::string> kModuleWords = {"conduction", "mixing"};
+
 const std::vector<ModuleEntry>& entries() {
   static const std::vector<ModuleEntry> all = {
+#ifndef VIRIAL_WITHOUT_MODULES
       {"conduction", declare_conduction_parameters,
        [](const ParameterSet& params, const Units& units, Hydro&, ParticleStore& store) -> std::unique_ptr<Module> {
          return std::make_unique<ThermalConduction>(ConductionSettings::from_parameters(params), units, store);
@@ -26,6 +33,7 @@ const std::vector<ModuleEntry>& entries() {
        [](const ParameterSet& params, const Units&, Hydro&, ParticleStore& store) -> std::unique_ptr<Module> {
          return std::make_unique<ArtificialConduction>(MixingSettings::from_parameters(params), store);
        }},
+#endif
   };
   return all;
 }
@@ -43,6 +51,14 @@ std::vector<std::string> module_names() {
 }
 
 void check_module_parameters(ParameterSet& params, const std::set<std::string>& physics) {
+  for (const std::string& word : kModuleWords) {
+    bool compiled = false;
+    for (const ModuleEntry& e : entries()) compiled = compiled || e.name == word;
+    if (physics.count(word) && !compiled)
+      params.report_at("Physics", "the module '" + word + "' is not compiled into this build (configured with "
+                                  "-DVIRIAL_PHYSICS_MODULES=OFF); rebuild with it ON, or remove '" + word +
+                                  "' from Physics");
+  }
   for (const ModuleEntry& e : entries())
     if (physics.count(e.name) && !physics.count("hydro"))
       params.report_at("Physics", "the module '" + e.name + "' works on the gas through the SPH pair list; add "
