@@ -6,6 +6,11 @@ add_executable(virial_unit_tests ${UNIT_SOURCES})
 target_link_libraries(virial_unit_tests PRIVATE virial_lib GTest::gtest)
 target_include_directories(virial_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/unit)
 target_compile_options(virial_unit_tests PRIVATE -Wall -Wextra)
+# GCC 12 reports -Wmaybe-uninitialized inside its own avx512fintrin.h when Eigen's dense
+# products are vectorised for AVX-512 (-march=native here); Eigen's code is not at fault
+# and the dense solve is only the reference of the CG test.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/unit/test_solvers.cpp PROPERTIES COMPILE_OPTIONS
+                            -Wno-maybe-uninitialized)
 
 set(MPIRUN_FLAGS --oversubscribe)
 if("$ENV{USER}" STREQUAL "root" OR "$ENV{HOME}" STREQUAL "/root")

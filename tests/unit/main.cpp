@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include "virial/core/communicator.hpp"
+#include "virial/core/log.hpp"
+
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   ::testing::InitGoogleTest(&argc, argv);
@@ -13,7 +16,13 @@ int main(int argc, char** argv) {
     auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
     delete listeners.Release(listeners.default_result_printer());
   }
-  int local_failed = RUN_ALL_TESTS() != 0 ? 1 : 0;
+  int local_failed = 0;
+  {
+    const virial::Communicator world;  // the components' log lines from rank 0 only, as in a run
+    virial::log::set_communicator(&world);
+    local_failed = RUN_ALL_TESTS() != 0 ? 1 : 0;
+    virial::log::set_communicator(nullptr);
+  }
   int any_failed = 0;
   MPI_Allreduce(&local_failed, &any_failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
   MPI_Finalize();
