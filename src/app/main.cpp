@@ -37,7 +37,8 @@ int check_command(const virial::Communicator& comm, const std::string& path) {
   params.raise_if_problems();
   // Reads the ICs in full: the values (NaN, negative masses, duplicate IDs) are checked too.
   ParticleStore store;
-  InitialConditionsInfo info = read_initial_conditions(config.init_cond_file, comm, store, config.box);
+  InitialConditionsInfo info =
+      read_initial_conditions(config.init_cond_file, comm, store, config.box, config.ic_format);
   if (comm.is_root()) {
     std::printf("%s: parameters OK\n", path.c_str());
     std::printf("%s: %zu file(s), %llu particles (types:", config.init_cond_file.c_str(), info.files.size(),

@@ -39,9 +39,7 @@ RunConfig make_run_config(ParameterSet& params) {
   for (const auto& w : params.words("Physics")) c.physics.insert(w);
 
   if (!(c.time_max > c.time_begin)) params.report_at("TimeMax", "TimeMax must be larger than TimeBegin");
-  if (params.integer("ICFormat") != 3)
-    params.report_at("ICFormat", "ICFormat 1 and 2 (GADGET binary) are not supported yet; convert the ICs to "
-                                 "HDF5 (ICFormat 3)");
+  c.ic_format = static_cast<IcFormat>(params.integer("ICFormat"));  // the schema allows 1 to 3
   if (params.integer("SnapFormat") != 3) params.report_at("SnapFormat", "only SnapFormat 3 (HDF5) is written");
   c.comoving = params.integer("ComovingIntegrationOn") != 0;
   if (c.comoving) {

@@ -87,7 +87,7 @@ void Simulation::report_mean_density() const {
 }
 
 void Simulation::start_fresh() {
-  read_initial_conditions(config_.init_cond_file, comm_, store_, config_.box);
+  read_initial_conditions(config_.init_cond_file, comm_, store_, config_.box, config_.ic_format);
   total_particles_ = comm_.sum<std::uint64_t>(store_.size());
   if (config_.comoving) {
     // The ICs' Velocities are GADGET's sqrt(a) dx/dt; the velocity variable is p = a^2 dx/dt.

@@ -20,14 +20,15 @@ const std::string kNeighbours = "weighted neighbours";
 void declare_files(ParameterSchema& schema) {
   schema.add(Key("InitCondFile", KeyType::Text).required()
                  .doc("initial conditions file, without the .hdf5 suffix as in GADGET-4 (a "
-                      "name that already ends in .hdf5 is used as is)"));
+                      "name that already ends in .hdf5 is used as is); GADGET binary ICs (ICFormat "
+                      "1, 2) as named, or a set NAME.0 ... NAME.K"));
   schema.add(Key("OutputDir", KeyType::Text).required()
                  .doc("directory of snapshots, energy.csv, timings.csv and restartfiles/"));
   schema.add(Key("SnapshotFileBase", KeyType::Text).by_default("snapshot")
                  .doc("snapshots are named SnapshotFileBase_NNN.hdf5"));
   schema.add(Key("ICFormat", KeyType::Integer).by_default("3").in(1, 3)
-                 .doc("format of the IC file: 3 GADGET HDF5; 1 and 2 (GADGET binary) are not "
-                      "supported yet"));
+                 .doc("format of the IC file: 3 GADGET HDF5; 1 and 2 GADGET-2's binary formats "
+                      "(unnamed and named blocks, either byte order)"));
   schema.add(Key("SnapFormat", KeyType::Integer).by_default("3").in(1, 3)
                  .doc("format of snapshots: 3 GADGET HDF5; 1 and 2 (GADGET binary) are not "
                       "supported yet"));

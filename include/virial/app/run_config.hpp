@@ -8,11 +8,13 @@
 
 #include "virial/core/box.hpp"
 #include "virial/core/parameters.hpp"
+#include "virial/io/initial_conditions.hpp"
 
 namespace virial {
 
 struct RunConfig {
   std::string init_cond_file, output_dir, snapshot_base;
+  IcFormat ic_format = IcFormat::Hdf5;
   double time_begin = 0, time_max = 0;
   double max_step = 0, min_step = 0;
   // Between rows of energy.csv: a time interval, or (comoving) a factor in a.
