@@ -87,7 +87,8 @@ void Simulation::report_mean_density() const {
 }
 
 void Simulation::start_fresh() {
-  read_initial_conditions(config_.init_cond_file, comm_, store_, config_.box, config_.ic_format);
+  const InitialConditionsInfo ics =
+      read_initial_conditions(config_.init_cond_file, comm_, store_, config_.box, config_.ic_format);
   total_particles_ = comm_.sum<std::uint64_t>(store_.size());
   if (config_.comoving) {
     // The ICs' Velocities are GADGET's sqrt(a) dx/dt; the velocity variable is p = a^2 dx/dt.
@@ -110,7 +111,10 @@ void Simulation::start_fresh() {
       initial_energy = constants::boltzmann_cgs * params_.real("InitGasTemp") /
                        (mu * constants::proton_mass_cgs * (hydro_->settings().gamma - 1)) / units_.energy_per_mass_cgs();
     }
-    hydro_->start(store_, domain_.mapping(), timeline_, state_.ti_current, initial_energy);
+    if (ics.flag_entropy != 0)
+      log::info(initial_energy > 0 ? "the ICs hold the entropy A (Flag_Entropy_ICs 1); InitGasTemp replaces it"
+                                   : "the ICs hold the entropy A = P / rho^gamma in InternalEnergy (Flag_Entropy_ICs 1)");
+    hydro_->start(store_, domain_.mapping(), timeline_, state_.ti_current, initial_energy, ics.flag_entropy != 0);
   }
   std::vector<std::size_t> all(store_.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;

@@ -185,7 +185,7 @@ void declare_hydro(ParameterSchema& schema) {
                  .unit("internal energy / mass").doc("floor of the specific internal energy u"));
   schema.add(Key("InitGasTemp", KeyType::Real, hydro).by_default("0").at_least(0).unit("K")
                  .doc("when > 0: every gas particle starts at this temperature (neutral gas), "
-                      "replacing the ICs' u"));
+                      "replacing the ICs' u (or A, with Flag_Entropy_ICs 1)"));
   schema.add(Key("ArtBulkViscConstMin", KeyType::Real, hydro).by_default("0.02").at_least(0)
                  .doc("with ArtViscSwitch cullen-dehnen: the floor of each particle's viscosity alpha "
                       "(ArtBulkViscConst is its ceiling)"));

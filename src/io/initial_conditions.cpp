@@ -74,9 +74,6 @@ InitialConditionsInfo read_initial_conditions(const std::string& init_cond_file,
     problem = e.what();
   }
   if (std::string first = comm.first_nonempty(problem); !first.empty()) throw InputError(first);
-  if (info.flag_entropy != 0)
-    throw InputError(info.files[0] + ": Flag_Entropy_ICs = 1 (entropy in InternalEnergy) is not supported yet; "
-                     "write u and set it to 0");
 
   // This rank's share [begin, end) of each type's global index range.
   std::array<std::uint64_t, kParticleTypes> begin{}, count{};
@@ -127,6 +124,7 @@ InitialConditionsInfo read_initial_conditions(const std::string& init_cond_file,
   auto ids = store.get<std::uint64_t>(core.id);
   auto type = store.get<std::int32_t>(core.type);
   auto u = store.get<double>(core.internal_energy);
+  const char* energy_name = info.flag_entropy ? "InternalEnergy (the entropy A, Flag_Entropy_ICs 1)" : "InternalEnergy";
   auto finite3 = [](const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
   for (std::size_t i = 0; i < store.size() && problem.empty(); ++i) {
     std::string what;
@@ -134,7 +132,7 @@ InitialConditionsInfo read_initial_conditions(const std::string& init_cond_file,
     else if (!finite3(vel[i])) what = format("a non-finite velocity (%g, %g, %g)", vel[i].x, vel[i].y, vel[i].z);
     else if (!std::isfinite(mass[i]) || mass[i] < 0) what = format("mass %g (must be finite and >= 0)", mass[i]);
     else if (i < store.gas_count() && !(std::isfinite(u[i]) && u[i] >= 0))
-      what = format("InternalEnergy %g (must be finite and >= 0)", u[i]);
+      what = format("%s %g (must be finite and >= 0)", energy_name, u[i]);
     if (!what.empty())
       problem = format("%s: particle ID %llu (PartType%d) has %s; fix the initial conditions", init_cond_file.c_str(),
                        static_cast<unsigned long long>(ids[i]), type[i], what.c_str());

@@ -604,7 +604,7 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
 }
 
 void Hydro::start(ParticleStore& store, const HilbertMapping& mapping, const Timeline& timeline, Ticks now,
-                  double initial_energy) {
+                  double initial_energy, bool ics_hold_entropy) {
   Work& w = *work_;
   const sph::Expansion e = expansion_at(timeline, timeline.time(now), settings_.gamma);
   expansion_a_ = e.a;
@@ -623,6 +623,7 @@ void Hydro::start(ParticleStore& store, const HilbertMapping& mapping, const Tim
   auto grad_h = store.get<double>(fields_.grad_h);
   auto div_v = store.get<double>(fields_.div_v);
   auto curl_v = store.get<double>(fields_.curl_v);
+  const bool entropy_given = ics_hold_entropy && !(initial_energy > 0);
   for (std::size_t i = 0; i < w.local; ++i) {
     const DensityResult& r = results[i];
     H[i] = r.support;
@@ -630,24 +631,34 @@ void Hydro::start(ParticleStore& store, const HilbertMapping& mapping, const Tim
     grad_h[i] = r.grad_h;
     div_v[i] = r.div_v;
     curl_v[i] = r.curl_v;
-    if (initial_energy > 0) u[i] = initial_energy;
-    u[i] = std::max(u[i], settings_.min_energy);
     // u (ICs, InitGasTemp, MinEgySpec) is physical: A of the physical density.
-    A[i] = (settings_.gamma - 1) * u[i] / std::pow(rho[i] * e.density_to_physical, settings_.gamma - 1);
+    const double rho_term = std::pow(rho[i] * e.density_to_physical, settings_.gamma - 1);
+    if (entropy_given) {
+      A[i] = u[i];
+      u[i] = A[i] * rho_term / (settings_.gamma - 1);
+    } else if (initial_energy > 0) {
+      u[i] = initial_energy;
+    }
+    // A given is kept as it is (bit for bit) unless MinEgySpec raises its u.
+    if (!entropy_given || u[i] < settings_.min_energy) {
+      u[i] = std::max(u[i], settings_.min_energy);
+      A[i] = (settings_.gamma - 1) * u[i] / rho_term;
+    }
     rate[i] = 0;
     // The Cullen & Dehnen switch starts low and rises where the flow converges.
     alpha[i] = settings_.viscosity_switch == ViscositySwitch::CullenDehnen ? settings_.viscosity_alpha_min
                                                                              : settings_.viscosity_alpha;
   }
-  if (settings_.pressure_entropy()) start_pressure_entropy(store, mapping, timeline, now);
+  if (settings_.pressure_entropy()) start_pressure_entropy(store, mapping, timeline, now, entropy_given);
 }
 
 // Pressure-entropy: u = A rho_bar^(gamma-1) / (gamma-1) with rho_bar from the others' A, so
 // the ICs' u give A only through a fixed point. Each pass sets A_i from rho_bar of the last
 // A; the error contracts by about (gamma-1)/gamma per pass (a uniform region's rho_bar does
-// not depend on A at all), so a few passes reach round-off where the ICs are smooth.
+// not depend on A at all), so a few passes reach round-off where the ICs are smooth. An A
+// given by the ICs needs one pass only, for rho_bar and F.
 void Hydro::start_pressure_entropy(ParticleStore& store, const HilbertMapping& mapping, const Timeline& timeline,
-                                   Ticks now) {
+                                   Ticks now, bool entropy_given) {
   Work& w = *work_;
   const double gamma = settings_.gamma, time = timeline.time(now);
   auto u = store.get<double>(store.core().internal_energy);
@@ -661,7 +672,7 @@ void Hydro::start_pressure_entropy(ParticleStore& store, const HilbertMapping& m
   double change = 0;
   int updates = 0;
   // Every pass measures rho_bar and F of the current A; the last one, those of the final A.
-  for (bool done = false;; ++updates) {
+  for (bool done = entropy_given;; ++updates) {
     fill_local_state(store, fields_, settings_, kernel_, timeline, time, w);
     density_pass(comm_, mapping, box_, kernel_, settings_, w, std::vector<char>(w.local, 1), results, store);
     for (std::size_t i = 0; i < w.local; ++i) {
@@ -678,6 +689,11 @@ void Hydro::start_pressure_entropy(ParticleStore& store, const HilbertMapping& m
     }
     change = comm_.max(change);
     done = change < kTolerance || updates + 1 == kMaxPasses;
+  }
+  if (entropy_given) {
+    for (std::size_t i = 0; i < w.local; ++i) u[i] = A[i] * std::pow(eos_rho[i], gamma - 1) / (gamma - 1);
+    log::info("pressure-entropy start: A as given by the ICs (Flag_Entropy_ICs 1)");
+    return;
   }
   log::info(format("pressure-entropy start: A from the ICs' u in %d passes (last relative change %.1e)", updates,
                    change));

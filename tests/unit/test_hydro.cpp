@@ -67,7 +67,7 @@ struct Scene {
   void start() {
     domain.decompose(store);
     for (auto& b : store.get<std::int32_t>(store.core().time_bin)) b = kMaxTimeBin;
-    hydro->start(store, domain.mapping(), timeline, 0, 0.0);
+    hydro->start(store, domain.mapping(), timeline, 0, 0.0, false);
   }
   std::vector<std::size_t> all_gas() const {
     std::vector<std::size_t> all(store.gas_count());

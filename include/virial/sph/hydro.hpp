@@ -69,9 +69,12 @@ class Hydro {
   const HydroSettings& settings() const { return settings_; }
 
   // At the start of a run: smoothing lengths (from the ICs or a guess), densities of all
-  // gas, and the entropy from the ICs' u (or InitGasTemp). Collective.
+  // gas, and the entropy A from the ICs' u, or the ICs' InternalEnergy taken as A when
+  // ics_hold_entropy (Flag_Entropy_ICs 1; A of the physical density, as in GADGET-2), or
+  // from InitGasTemp's u (internal energy per mass) when initial_temperature_energy > 0,
+  // which replaces either. Collective.
   void start(ParticleStore& store, const HilbertMapping& mapping, const Timeline& timeline, Ticks now,
-             double initial_temperature_energy);
+             double initial_temperature_energy, bool ics_hold_entropy);
 
   // Densities and forces for the active gas (indices into the store, all < gas_count):
   // adds the hydrodynamic acceleration to TotalAcceleration and sets the entropy rate,
@@ -162,8 +165,10 @@ class Hydro {
   struct Work;  // the per-step working set (src/sph/hydro.cpp)
 
  private:
-  // Pressure-entropy runs: A from the ICs' u through rho_bar, iterated (start()).
-  void start_pressure_entropy(ParticleStore& store, const HilbertMapping& mapping, const Timeline& timeline, Ticks now);
+  // Pressure-entropy runs: A from the ICs' u through rho_bar, iterated, or rho_bar of the
+  // A given (start()).
+  void start_pressure_entropy(ParticleStore& store, const HilbertMapping& mapping, const Timeline& timeline, Ticks now,
+                              bool entropy_given);
   HydroSettings settings_;
   const Communicator& comm_;
   Box box_;
