@@ -99,7 +99,9 @@ class BinaryFile {
         record.name = label;
         at = name.offset + name.bytes + 4;
       }
-      Record data = framed_record(at, record.name.empty() ? "a record" : "block " + trimmed(record.name));
+      // Format 1's blocks have names only after the header is read: they are numbered here.
+      Record data = framed_record(at, record.name.empty() ? "record " + std::to_string(out.size() + 1)
+                                                          : "block " + trimmed(record.name));
       record.offset = data.offset;
       record.bytes = data.bytes;
       at = data.offset + data.bytes + 4;

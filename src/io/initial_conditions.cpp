@@ -36,8 +36,9 @@ void check_totals(const InitialConditionsInfo& info) {
     std::uint64_t sum = 0;
     for (const auto& counts : info.per_file) sum += counts[t];
     if (sum != info.total[t])
-      throw InputError(info.files[0] + ": NumPart_Total[" + std::to_string(t) + "] = " + std::to_string(info.total[t]) +
-                       " but the files hold " + std::to_string(sum));
+      throw InputError(info.files[0] + ": the header's total of type " + std::to_string(t) + " (NumPart_Total[" +
+                       std::to_string(t) + "], npartTotal in GADGET binary) is " + std::to_string(info.total[t]) +
+                       " but the files hold " + std::to_string(sum) + "; the set is incomplete or inconsistent");
   }
   if (info.total_particles() == 0) throw InputError(info.files[0] + ": the ICs contain no particles");
 }
