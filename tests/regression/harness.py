@@ -60,6 +60,24 @@ def free_streaming_params(ic, out, **overrides):
     return values
 
 
+def expect_input_error(checks, params_path, expected, label):
+    """`virial check` and a run on 2 ranks of a bad parameter file / bad ICs: each exits
+    non-zero with one message on stderr, opening it, that holds every `expected`
+    substring; no stack trace, crash or abort."""
+    for mode in ("check", "run"):
+        args, ranks = (["check", params_path], None) if mode == "check" else ([params_path], 2)
+        proc = run(args, ranks=ranks, check=False, timeout=120)
+        where = f"{label} ({mode})"
+        checks.check(proc.returncode != 0, f"{where}: exit code 0")
+        first_line = next((l for l in proc.stderr.splitlines() if l.strip()), "")
+        checks.check(first_line.startswith("virial: error:"), f"{where}: stderr does not open with the error: {first_line!r}")
+        for text in expected:
+            checks.check(text in proc.stderr, f"{where}: stderr lacks {text!r}:\n{proc.stderr[:800]}")
+        checks.check(proc.stderr.count("virial: error:") == 1, f"{where}: more than one error message")
+        for bad in ("Traceback", "terminate called", "Segmentation", "MPI_ABORT"):
+            checks.check(bad not in proc.stderr, f"{where}: stderr shows {bad!r}")
+
+
 def by_id(snapshot):
     """{type: {field: array}} with every array sorted by ParticleIDs."""
     out = {}

@@ -6,7 +6,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from harness import Checks, free_streaming_params, make_cloud, run, write_params
+from harness import Checks, expect_input_error, free_streaming_params, make_cloud, run, write_params
 
 checks = Checks("bad_input")
 work = checks.work
@@ -93,18 +93,7 @@ for label, overrides, expected in cases + raw_cases:
         write_params(params_path, values)
         if overrides:
             params_path.write_text(params_path.read_text() + overrides)
-    for mode in ("check", "run"):
-        args, ranks = (["check", params_path], None) if mode == "check" else ([params_path], 2)
-        proc = run(args, ranks=ranks, check=False, timeout=120)
-        where = f"{label} ({mode})"
-        checks.check(proc.returncode != 0, f"{where}: exit code 0")
-        first_line = next((l for l in proc.stderr.splitlines() if l.strip()), "")
-        checks.check(first_line.startswith("virial: error:"), f"{where}: stderr does not open with the error: {first_line!r}")
-        for text in expected:
-            checks.check(text in proc.stderr, f"{where}: stderr lacks {text!r}:\n{proc.stderr[:800]}")
-        checks.check(proc.stderr.count("virial: error:") == 1, f"{where}: more than one error message")
-        for bad in ("Traceback", "terminate called", "Segmentation", "MPI_ABORT"):
-            checks.check(bad not in proc.stderr, f"{where}: stderr shows {bad!r}")
+    expect_input_error(checks, params_path, expected, label)
     checks.check(not (work / "out").exists() or not any((work / "out").glob("snapshot_*")),
                  f"{label}: a snapshot was written")
 
