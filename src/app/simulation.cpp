@@ -111,10 +111,11 @@ void Simulation::start_fresh() {
       initial_energy = constants::boltzmann_cgs * params_.real("InitGasTemp") /
                        (mu * constants::proton_mass_cgs * (hydro_->settings().gamma - 1)) / units_.energy_per_mass_cgs();
     }
-    if (ics.flag_entropy != 0)
+    const bool ics_hold_entropy = ics.flag_entropy != 0;
+    if (ics_hold_entropy)
       log::info(initial_energy > 0 ? "the ICs hold the entropy A (Flag_Entropy_ICs 1); InitGasTemp replaces it"
-                                   : "the ICs hold the entropy A = P / rho^gamma in InternalEnergy (Flag_Entropy_ICs 1)");
-    hydro_->start(store_, domain_.mapping(), timeline_, state_.ti_current, initial_energy, ics.flag_entropy != 0);
+                                   : "the ICs hold the entropy A = P / rho^gamma (Flag_Entropy_ICs 1)");
+    hydro_->start(store_, domain_.mapping(), timeline_, state_.ti_current, initial_energy, ics_hold_entropy);
   }
   std::vector<std::size_t> all(store_.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;

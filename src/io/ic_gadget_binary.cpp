@@ -41,13 +41,30 @@ constexpr BlockKind kBlockKinds[] = {
     {"HSML", "SmoothingLength", BlockTypes::Gas},
 };
 
-std::string trimmed(const std::string& block_name) { return block_name.substr(0, block_name.find_last_not_of(' ') + 1); }
+// The kind of block whose member `key` (name or field) equals value, or nullptr.
+const BlockKind* block_kind(const char* BlockKind::*key, const std::string& value) {
+  for (const BlockKind& kind : kBlockKinds)
+    if (kind.*key && value == kind.*key) return &kind;
+  return nullptr;
+}
+
+std::string trimmed(const std::string& block_name) {
+  return block_name.substr(0, block_name.find_last_not_of(' ') + 1);
+}
 
 template <class T>
 T byte_swapped(T value) {
   auto bytes = std::bit_cast<std::array<std::byte, sizeof(T)>>(value);
   std::reverse(bytes.begin(), bytes.end());
   return std::bit_cast<T>(bytes);
+}
+
+// A value of type T at p, in a file of the machine's byte order or (swapped) the other.
+template <class T>
+T stored_value(const std::byte* p, bool swapped) {
+  T value;
+  std::memcpy(&value, p, sizeof value);
+  return swapped ? byte_swapped(value) : value;
 }
 
 // GADGET-2's io_header, the fields virial uses.
@@ -135,14 +152,15 @@ class BinaryFile {
     if (at + bytes > size_) throw InputError(path_ + truncated_at(at + bytes));
     in_.seekg(static_cast<std::streamoff>(at));
     in_.read(static_cast<char*>(out), static_cast<std::streamsize>(bytes));
-    if (!in_) throw InputError(path_ + ": cannot read " + std::to_string(bytes) + " bytes at byte " + std::to_string(at));
+    if (!in_)
+      throw InputError(path_ + ": cannot read " + std::to_string(bytes) + " bytes at byte " + std::to_string(at));
   }
 
   template <class T>
   T read_value(std::uint64_t at) {
-    T value;
-    read(at, sizeof value, &value);
-    return swapped_ ? byte_swapped(value) : value;
+    std::array<std::byte, sizeof(T)> bytes;
+    read(at, sizeof(T), bytes.data());
+    return stored_value<T>(bytes.data(), swapped_);
   }
 
   bool swapped() const { return swapped_; }
@@ -236,7 +254,8 @@ std::vector<std::string> GadgetBinaryFormat::resolve(const std::string& init_con
 
 void GadgetBinaryFormat::inspect(InitialConditionsInfo& info, const ParticleStore& store) {
   layouts_.clear();
-  for (std::size_t f = 0; f < info.files.size(); ++f) layouts_.push_back(inspect_file(info.files[f], f == 0, info, store));
+  for (std::size_t f = 0; f < info.files.size(); ++f)
+    layouts_.push_back(inspect_file(info.files[f], f == 0, info, store));
 }
 
 FileLayout GadgetBinaryFormat::inspect_file(const std::string& path, bool first, InitialConditionsInfo& info,
@@ -281,9 +300,7 @@ FileLayout GadgetBinaryFormat::inspect_file(const std::string& path, bool first,
   for (int t = 0; t < kParticleTypes; ++t) counts += (t ? " " : "") + std::to_string(this_file[t]);
   for (std::size_t r = 1; r < records.size(); ++r) {
     const Record& record = records[r];
-    const BlockKind* kind = nullptr;
-    for (const BlockKind& k : kBlockKinds)
-      if (record.name == k.name) kind = &k;
+    const BlockKind* kind = block_kind(&BlockKind::name, record.name);
     if (!kind || !kind->field || !store.find(kind->field)) continue;  // unknown or unused: skipped
     if (layout.fields.count(kind->field))
       throw InputError(path + ": block " + trimmed(kind->name) + " occurs twice; the file is corrupt");
@@ -321,9 +338,7 @@ FileLayout GadgetBinaryFormat::inspect_file(const std::string& path, bool first,
         continue;
       }
       if (!required_in_ics(field, t, info)) continue;
-      const BlockKind* kind = nullptr;
-      for (const BlockKind& k : kBlockKinds)
-        if (k.field && field.name == k.field) kind = &k;
+      const BlockKind* kind = block_kind(&BlockKind::field, field.name);
       if (!kind)
         throw InputError(path + ": GADGET binary ICs have no block for " + field.name +
                          ", which this run needs; write the ICs as HDF5 (ICFormat 3)");
@@ -352,23 +367,18 @@ void GadgetBinaryFormat::read_rows(const InitialConditionsInfo& info, std::size_
   // Converts the file's values (either byte order, 4 or 8 bytes) to the store's.
   auto convert = [&]<class Narrow, class Wide, class Out>(Out* out) {
     for (std::uint64_t k = 0; k < values; ++k) {
-      Out value;
-      if (block.width == 4) {
-        Narrow v;
-        std::memcpy(&v, raw.data() + 4 * k, 4);
-        value = static_cast<Out>(layout.swapped ? byte_swapped(v) : v);
-      } else {
-        Wide v;
-        std::memcpy(&v, raw.data() + 8 * k, 8);
-        value = static_cast<Out>(layout.swapped ? byte_swapped(v) : v);
-      }
+      const std::byte* p = raw.data() + k * static_cast<std::uint64_t>(block.width);
+      const Out value = block.width == 4 ? static_cast<Out>(stored_value<Narrow>(p, layout.swapped))
+                                         : static_cast<Out>(stored_value<Wide>(p, layout.swapped));
       std::memcpy(out + k, &value, sizeof value);
     }
   };
   switch (field.type) {
     case FieldType::Float64:
     case FieldType::Vec3: convert.operator()<float, double>(reinterpret_cast<double*>(target)); break;
-    case FieldType::UInt64: convert.operator()<std::uint32_t, std::uint64_t>(reinterpret_cast<std::uint64_t*>(target)); break;
+    case FieldType::UInt64:
+      convert.operator()<std::uint32_t, std::uint64_t>(reinterpret_cast<std::uint64_t*>(target));
+      break;
     default: throw std::logic_error("GADGET binary ICs: no conversion to the type of field " + field.name);
   }
 }
