@@ -14,7 +14,7 @@ add_regression(test_restart)
 add_regression(test_crash_safety)
 add_regression(test_bad_input)
 # GADGET binary ICs (ICFormat 1, 2) against the same particles in HDF5, bit for bit on 1-3
-# ranks; Flag_Entropy_ICs 1; bad binary files. About 30 s.
+# ranks; Flag_Entropy_ICs 1; bad binary files. About 40 s on 2 ranks.
 add_regression(test_ic_formats)
 add_regression(test_sod)
 add_regression(test_sod_convergence)

@@ -7,7 +7,8 @@ identical snapshots and energy.csv, bit for bit, on 1, 2 and 3 ranks (float32 bi
 against float32 HDF5); the t = 0 snapshot holds the positions and masses numpy wrote.
 ICs that give the entropy A (the t = 0 Entropy of the u run) reproduce the u run to
 1e-12 in both SPH formulations, and InitGasTemp replaces A as it replaces u. Bad binary
-files exit non-zero with one message naming the file and the problem. About 30 s."""
+files exit non-zero with one message naming the file and the problem. About 40 s
+(23 short runs, 13 bad inputs checked and run)."""
 import sys
 
 import h5py
