@@ -21,8 +21,9 @@ void declare_conduction_parameters(ParameterSchema& schema) {
                  .doc("1: Spitzer conductivity saturates as kappa / (1 + 4.2 lambda_e / l_T) (Cowie & McKee "
                       "1977); 0: no saturation"));
   schema.add(Key("ConductionCGTolerance", KeyType::Real, c).by_default("1e-8").in(0, 0.1).above(0)
-                 .doc("relative residual |b - A u| / |b| of each implicit conduction solve; sum m u is "
-                      "conserved to about this fraction"));
+                 .doc("relative residual of each implicit conduction solve, in the step's change du: "
+                      "|b - A du| / |b| with b the heat flow of the step at the old u (the error of du "
+                      "relative to du); sum m u is conserved to a smaller fraction"));
   schema.add(Key("ConductionCGMaxIterations", KeyType::Integer, c).by_default("500").at_least(1)
                  .doc("iteration cap of the conduction solve; reaching it stops the run with an error"));
 }
@@ -104,9 +105,13 @@ void ThermalConduction::implicit_update(StepContext& ctx) {
 
   // Backward Euler over the pairs of active particles (Jubelgas et al. 2004 operator):
   //   m_i u_i' + sum_j dt_ij c_ij (u_i' - u_j') = m_i u_i,   dt_ij = max(step_i, step_j),
-  // the time since the pair last exchanged heat (steps nest on the power-of-two timeline).
+  // the time since the pair last exchanged heat (steps nest on the power-of-two timeline),
+  // solved for the change du = u' - u from du = 0:
+  //   m_i du_i + sum_j dt_ij c_ij (du_i - du_j) = -sum_j dt_ij c_ij (u_i - u_j),
+  // so that the CG tolerance is relative to the step's heat flow, not to u itself (against
+  // |m u| a loose tolerance is met by u' = u, and nothing would diffuse).
   std::vector<std::uint32_t> slot(rows), offset(rows + 1, 0), neighbour;
-  std::vector<double> diagonal_term(rows), weight, rhs(rows), x(rows);
+  std::vector<double> diagonal_term(rows), weight, rhs(rows, 0.0), du(rows, 0.0);
   neighbour.reserve(pairs.neighbours.size());
   weight.reserve(pairs.neighbours.size());
   for (std::size_t row = 0; row < rows; ++row) {
@@ -120,18 +125,17 @@ void ThermalConduction::implicit_update(StepContext& ctx) {
       if (!(c > 0)) continue;
       neighbour.push_back(j);
       weight.push_back(std::max(elapsed[i], elapsed[j]) * c);
+      rhs[row] -= weight.back() * (u[i] - u[j]);
     }
     offset[row + 1] = static_cast<std::uint32_t>(neighbour.size());
     slot[row] = static_cast<std::uint32_t>(i);
     diagonal_term[row] = pairs.mass[i];
-    rhs[row] = pairs.mass[i] * u[i];
-    x[row] = u[i];
   }
   PairLaplacianOperator op(diagonal_term, slot, offset, neighbour, weight, work,
                            [&](std::span<double> values) { ctx.hydro.refresh_ghosts(values); });
   const std::vector<double> diagonal = op.diagonal();
   last_solve_ = solve_conjugate_gradient(
-      ctx.comm, [&](std::span<const double> in, std::span<double> out) { op.apply(in, out); }, diagonal, rhs, x,
+      ctx.comm, [&](std::span<const double> in, std::span<double> out) { op.apply(in, out); }, diagonal, rhs, du,
       settings_.solver);
   const unsigned long long unknowns = ctx.comm.sum<unsigned long long>(rows);
   log::info(format("conduction: %llu particles, CG %d iterations, relative residual %.3g", unknowns,
@@ -151,14 +155,13 @@ void ThermalConduction::implicit_update(StepContext& ctx) {
   std::string failure;
   for (std::size_t row = 0; row < rows; ++row) {
     const std::size_t i = pairs.particles[row];
-    if (!(x[row] > 0) && failure.empty())
+    if (!(u[i] + du[row] > 0) && failure.empty())
       failure = format("conduction: gas particle ID %llu at (%g, %g, %g) would have u = %g after the implicit "
                        "step (u before %g)",
                        static_cast<unsigned long long>(ids[i]), pairs.positions[i].x, pairs.positions[i].y,
-                       pairs.positions[i].z, x[row], u[i]);
-    const double du = x[row] - u[i];
-    A[i] += pairs.entropy_per_energy[i] * du;
-    injected += pairs.mass[i] * du;
+                       pairs.positions[i].z, u[i] + du[row], u[i]);
+    A[i] += pairs.entropy_per_energy[i] * du[row];
+    injected += pairs.mass[i] * du[row];
   }
   if (std::string first = ctx.comm.first_nonempty(failure); !first.empty()) throw NumericalError(first);
   energy_injected_ += ctx.comm.sum(injected);
