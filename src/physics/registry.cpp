@@ -70,6 +70,7 @@ std::vector<std::unique_ptr<Module>> make_modules(const std::set<std::string>& p
   std::vector<std::unique_ptr<Module>> modules;
   for (const ModuleEntry& e : entries())
     if (physics.count(e.name)) modules.push_back(e.make(params, units, hydro, store));
+  if (!modules.empty()) hydro.keep_pair_geometry();  // their pair loops read it
   return modules;
 }
 

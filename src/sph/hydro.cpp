@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #if defined(__AVX512F__)
 #include <immintrin.h>
 #endif
@@ -767,6 +768,10 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
   w.pair_particles.clear();
   w.pair_offsets.assign(1, 0);
   w.pair_neighbours.clear();
+  // The modules' per-pair values (pair_list()), from the r and dW the pair force uses.
+  const bool pair_geometry = keep_pair_geometry_;
+  w.pair_separation.clear();
+  w.pair_gradient.clear();
   const double gamma = settings_.gamma;
   const bool pressure_entropy = settings_.pressure_entropy();
   const double* eos_rho = store.get<double>(fields_.thermo_density()).data();
@@ -831,6 +836,10 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
         vmax = std::max(vmax, f.signal_speed);
         min_bin = std::min(min_bin, w.bin[j]);
         w.pair_neighbours.push_back(j);
+        if (pair_geometry) {
+          w.pair_separation.push_back(r);
+          w.pair_gradient.push_back(r > 0 ? 0.5 * (dW_i + dW_j) / r : 0.0);
+        }
       }
       w.pair_particles.push_back(i);
       w.pair_offsets.push_back(static_cast<std::uint32_t>(w.pair_neighbours.size()));
@@ -863,6 +872,8 @@ void Hydro::compute(ParticleStore& store, std::span<const std::size_t> active, c
 
 Hydro::PairListView Hydro::pair_list() {
   Work& w = *work_;
+  if (!keep_pair_geometry_)
+    throw std::logic_error("Hydro::pair_list(): keep_pair_geometry() was not called before the force loop");
   if (!w.columns_ready) {
     const std::size_t n = w.state.size();
     w.mass.resize(n);
@@ -884,19 +895,6 @@ Hydro::PairListView Hydro::pair_list() {
     // rho_bar = (P / A)^(1/gamma) = P^(1/gamma) / weight: what a ghost's state carries.
     for (std::size_t k = 0; k < w.eos_density.size(); ++k)
       w.eos_density[k] = std::pow(w.state[k].pressure, 1 / settings_.gamma) / w.state[k].weight;
-    w.pair_separation.resize(w.pair_neighbours.size());
-    w.pair_gradient.resize(w.pair_neighbours.size());
-    for (std::size_t row = 0; row < w.pair_particles.size(); ++row) {
-      const std::size_t i = w.pair_particles[row];
-      for (std::uint32_t q = w.pair_offsets[row]; q < w.pair_offsets[row + 1]; ++q) {
-        const std::uint32_t j = w.pair_neighbours[q];
-        const double r = norm(box_.nearest_image(w.positions[i] - w.positions[j]));
-        w.pair_separation[q] = r;
-        w.pair_gradient[q] =
-            r > 0 ? 0.5 * (kernel_.derivative(r, w.state[i].support) + kernel_.derivative(r, w.state[j].support)) / r
-                  : 0.0;
-      }
-    }
     w.columns_ready = true;
   }
   PairListView v;

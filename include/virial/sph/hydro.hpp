@@ -139,9 +139,11 @@ class Hydro {
     std::span<const double> separation, mean_gradient_over_r;
     std::size_t work_size() const { return local + ghosts; }
   };
-  // Builds the columns and the pair values on first use after a compute() (modules that
-  // never ask cost nothing).
+  // Builds the columns on first use after a compute() (modules that never ask cost
+  // nothing); the per-pair values come from the force loop, which stores them only after
+  // keep_pair_geometry() (the registry calls it when a scene names a module).
   PairListView pair_list();
+  void keep_pair_geometry() { keep_pair_geometry_ = true; }
   // Fills values[local, local + ghosts) from the owners' values[0, local) of the same
   // field (a module field living on the work set). Collective.
   void refresh_ghosts(std::span<double> values) const;
@@ -177,6 +179,7 @@ class Hydro {
   std::unique_ptr<Work> work_;
   // The a-factors of the last start() or compute() (the identity when not comoving).
   double expansion_a_ = 1;
+  bool keep_pair_geometry_ = false;  // store r and the mean dW/dr / r per pair (modules)
 };
 
 }  // namespace virial
