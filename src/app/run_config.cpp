@@ -57,7 +57,7 @@ RunConfig make_run_config(ParameterSet& params) {
     if (c.has("hydro") && params.text("SphFormulation") == "pressure-entropy")
       params.report_at("SphFormulation", "SphFormulation pressure-entropy has no comoving form in this build; use "
                                          "density-entropy, or ComovingIntegrationOn 0");
-    for (const std::string module : {"conduction", "mixing"})
+    for (const std::string& module : module_names())
       if (c.has(module))
         params.report_at("ComovingIntegrationOn", "the effect '" + module + "' has no comoving form in this build "
                                                   "(its pair terms would see comoving densities and velocities as "

@@ -44,11 +44,7 @@ void declare_module_parameters(ParameterSchema& schema) {
   for (const ModuleEntry& e : entries()) e.declare(schema);
 }
 
-std::vector<std::string> module_names() {
-  std::vector<std::string> names;
-  for (const ModuleEntry& e : entries()) names.push_back(e.name);
-  return names;
-}
+std::vector<std::string> module_names() { return kModuleWords; }
 
 void check_module_parameters(ParameterSet& params, const std::set<std::string>& physics) {
   for (const std::string& word : kModuleWords) {

@@ -532,6 +532,11 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
         auto gather = [&](double r_max, std::vector<Neighbour>& list) {
           list.clear();
           const double r2_max = r_max * r_max;
+          auto add_if_within = [&](std::uint32_t j) {  // by the nearest image, from absolute positions
+            const Vec3 dx = box.nearest_image(centre - w.positions[j]);
+            const double r2 = norm2(dx);
+            if (r2 < r2_max) list.push_back({j, std::sqrt(r2), w.state[j].mass, dx});
+          };
           if (r_max <= radius) {
             if (relative) {
               candidates.distances_from(offset);
@@ -544,18 +549,10 @@ static void density_pass(const Communicator& comm, const HilbertMapping& mapping
                           Vec3{offset.x - candidates.x[c], offset.y - candidates.y[c], offset.z - candidates.z[c]}};
               }
             } else {
-              for (std::uint32_t j : candidates.index) {
-                const Vec3 dx = box.nearest_image(centre - w.positions[j]);
-                const double r2 = norm2(dx);
-                if (r2 < r2_max) list.push_back({j, std::sqrt(r2), w.state[j].mass, dx});
-              }
+              for (std::uint32_t j : candidates.index) add_if_within(j);
             }
           } else {
-            w.near_box(centre, centre, r_max, false, [&](std::uint32_t j) {
-              const Vec3 dx = box.nearest_image(centre - w.positions[j]);
-              const double r2 = norm2(dx);
-              if (r2 < r2_max) list.push_back({j, std::sqrt(r2), w.state[j].mass, dx});
-            });
+            w.near_box(centre, centre, r_max, false, add_if_within);
           }
         };
         // The first list reaches the first H only: most particles converge there, and that

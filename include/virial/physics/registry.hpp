@@ -15,7 +15,8 @@ namespace virial {
 // the parser accepts and ignores the keys of modules a scene does not name.
 void declare_module_parameters(ParameterSchema& schema);
 
-// Words of `Physics` that name modules (not gravity or hydro), in the order they run.
+// Words of `Physics` that name modules (not gravity or hydro), in the order they run,
+// whether or not this build compiled them in (-DVIRIAL_PHYSICS_MODULES).
 std::vector<std::string> module_names();
 
 // Cross-key checks of the active modules' parameters (reported into params).
