@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
-"""The standing contact of Price (2008) with and without artificial conduction, in 2-D or
-3-D, on lattices or tiled glass: builds the ICs, runs virial and prints the pressure error
+"""The standing contact of Price (2008) with and without artificial conduction, in 1-D, 2-D
+or 3-D, on lattices or tiled glass: builds the ICs, runs virial and prints the pressure error
 of targets.md section 7 over time (virial_analysis.contact; docs/validation.md
 "Artificial conduction" has the tables).
 
     scripts/bench/mixing_contact.py OUT --dims 3 [--glass-n 512 | --nl 32] [--physics "hydro mixing"]
                                     [--set Key=Value ...] [--ranks 2] [--time-max 1]
     scripts/bench/mixing_contact.py OUT --dims 2 [--glass-n 576 | --n 48] ...
+    scripts/bench/mixing_contact.py OUT --dims 1 [--n 200] ...
 
 2-D: `virial ics kh --variant sharp --contrast 4 --shear 0 --amplitude 0` (rho 4 | 1,
 P = 2.5, contacts at y = 1/4 and 3/4), the settings of tests/regression/test_mixing_contact.py.
@@ -14,6 +15,9 @@ P = 2.5, contacts at y = 1/4 and 3/4), the settings of tests/regression/test_mix
 0.5, contacts at x = 0 and 1), the settings of paramfiles/sod.param. A glass of --glass-n
 points (`virial ics glass`) replaces the lattices when given: in 3-D a glass of 512 is as
 fine as --nl 32 (dense spacing 1/32), in 2-D one of 576 as --n 48.
+1-D: the setup of targets.md section 7 itself, written here: rho 4 | 1 at P = 1 in the
+periodic unit interval (contacts at x = 1/4 and 3/4), equal masses on cell-centred
+lattices, --n points per unit length in the light gas, gamma 5/3, the 1-D default kernel.
 """
 import argparse
 import subprocess
@@ -26,17 +30,18 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "scripts"))
 from virial_analysis import find_snapshots, read_energy, read_snapshot  # noqa: E402
-from virial_analysis.contact import pressure_errors  # noqa: E402
+from virial_analysis.contact import pressure_errors, write_contact_1d  # noqa: E402
 from virial_analysis.launch import mpirun_command  # noqa: E402
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("out")
-    ap.add_argument("--dims", type=int, choices=(2, 3), default=3)
+    ap.add_argument("--dims", type=int, choices=(1, 2, 3), default=3)
     ap.add_argument("--glass-n", type=int, help="tile a glass of this many points instead of the lattices")
     ap.add_argument("--nl", type=int, default=32, help="3-D lattices: points per unit length on the dense side")
-    ap.add_argument("--n", type=int, default=48, help="2-D lattices: points per unit length in the light phase")
+    ap.add_argument("--n", type=int, default=48,
+                    help="1-D and 2-D lattices: points per unit length in the light phase (1-D default 200)")
     ap.add_argument("--physics", default="hydro mixing")
     ap.add_argument("--set", nargs="*", default=[], help="further parameters Key=Value")
     ap.add_argument("--ranks", type=int, default=2)
@@ -48,7 +53,11 @@ def main():
     virial = [args.virial]
 
     ics = ["ics"]
-    if args.dims == 3:
+    if args.dims == 1:
+        params = {"BoxSize": 1, "NumDimensions": 1, "MaxSizeTimestep": 0.01, "AdiabaticIndex": 5 / 3}
+        p0, axis, contacts, period, layers = 1.0, 0, (0.25, 0.75), 1.0, 32
+        print(write_contact_1d(out / "contact.hdf5", 200 if args.n == 48 else args.n, p0, params["AdiabaticIndex"]))
+    elif args.dims == 3:
         ics += ["sod", "--ybits", "2", "--p-left", "1", "--p-right", "1", "--nl", str(args.nl)]
         params = {"BoxSize": "2 0.5 0.5", "MaxSizeTimestep": 0.01, "SphKernel": "cubic", "DesNumNgb": 48,
                   "MaxNumNgbDeviation": 1, "ArtBulkViscConst": 0.8, "ArtViscSwitch": "balsara",
@@ -59,7 +68,7 @@ def main():
         params = {"BoxSize": 1, "NumDimensions": 2, "MaxSizeTimestep": 0.05, "DesNumNgb": 80,
                   "MaxNumNgbDeviation": 0.1}
         p0, axis, contacts, period, layers = 2.5, 1, (0.25, 0.75), 1.0, 24
-    if args.glass_n:
+    if args.glass_n and args.dims > 1:
         glass = out / "glass.hdf5"
         glass_args = ["ics", "glass", "--n", str(args.glass_n), "--dims", str(args.dims)]
         if args.dims == 2:
@@ -67,8 +76,9 @@ def main():
         print(subprocess.run(virial + glass_args + ["-o", str(glass)], check=True, capture_output=True,
                              text=True).stdout.splitlines()[0])
         ics += ["--glass", str(glass)]
-    print(subprocess.run(virial + ics + ["-o", str(out / "contact.hdf5")], check=True, capture_output=True,
-                         text=True).stdout.splitlines()[0])
+    if args.dims > 1:
+        print(subprocess.run(virial + ics + ["-o", str(out / "contact.hdf5")], check=True, capture_output=True,
+                             text=True).stdout.splitlines()[0])
     params.update({"InitCondFile": out / "contact", "OutputDir": out / "output", "TimeBegin": 0,
                    "TimeMax": args.time_max, "TimeBetSnapshot": args.time_max / 4, "Physics": args.physics})
     for kv in args.set:

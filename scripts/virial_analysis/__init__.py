@@ -14,14 +14,14 @@ ytcompat: yt_load (yt with the run's units and elongated boxes)
 All quantities are in the simulation's internal units unless a name says otherwise.
 """
 from .riemann import StarState, exact_riemann, star_state
-from .snapshot import GADGET_DEFAULT_UNITS, Snapshot, find_snapshots, read_snapshot, snapshot_files
+from .snapshot import GADGET_DEFAULT_UNITS, Snapshot, find_snapshots, read_snapshot, snapshot_files, write_gas_ics
 from .tables import read_energy, read_table, read_timings
 from .ytcompat import yt_load, yt_load_arguments
 
 __all__ = [
     "GADGET_DEFAULT_UNITS", "Snapshot", "StarState", "exact_riemann", "find_snapshots", "plot_sod",
     "read_energy", "read_snapshot", "read_table", "read_timings", "snapshot_files", "sod_errors",
-    "sod_exact", "star_state", "yt_load", "yt_load_arguments",
+    "sod_exact", "star_state", "write_gas_ics", "yt_load", "yt_load_arguments",
 ]
 
 _SOD_NAMES = ("plot_sod", "sod_errors", "sod_exact")

@@ -11,6 +11,8 @@ particles' own pressure); split here into
 """
 import numpy as np
 
+from .snapshot import write_gas_ics
+
 
 def _distance(coordinate, contact, period):
     d = np.abs(coordinate - contact)
@@ -39,3 +41,18 @@ def pressure_errors(pressure, coordinate, support, contacts, period, p0, layers)
     return {"max": float(error.max()), "near": float(error[near].max(initial=0)),
             "far": float(error[~near].max(initial=0)),
             "contact": float(contact), "waves": float(np.max(np.abs(means)))}
+
+
+def write_contact_1d(path, n, p0, gamma, contrast=4):
+    """The standing contact of targets.md section 7 as HDF5 ICs: the periodic unit interval
+    with rho = contrast on [1/4, 3/4) and 1 elsewhere, at pressure p0 and rest; equal masses
+    1 / n on cell-centred lattices (n / 2 particles in the light half, contrast n / 2 in the
+    dense one). Returns a one-line description."""
+    light, dense = n // 2, contrast * (n // 2)
+    x = np.concatenate([0.25 + (np.arange(dense) + 0.5) * 0.5 / dense,
+                        (0.75 + (np.arange(light) + 0.5) * 0.5 / light) % 1.0])
+    rho = np.concatenate([np.full(dense, float(contrast)), np.ones(light)])
+    positions = np.zeros((len(x), 3))
+    positions[:, 0] = x
+    write_gas_ics(path, positions, np.zeros_like(positions), 0.5 / light, p0 / ((gamma - 1) * rho), 0.0, 1.0)
+    return f"1-D standing contact: {len(x)} particles, rho {contrast} | 1, P {p0}, mass {0.5 / light:.6g}"

@@ -20,6 +20,8 @@ import sys
 
 import numpy as np
 
+from .snapshot import write_gas_ics as write_gas_ics_at
+
 GAMMA = 5.0 / 3.0
 HUBBLE0 = 1.0
 BOX = 1.0
@@ -51,25 +53,9 @@ def adiabat(q_x, a, a_begin, a_caustic, u_begin):
 
 
 def write_gas_ics(path, positions, velocities, mass, u, a_begin, box_size):
-    """GADGET HDF5 ICs of gas alone (IDs 1..N in row order; u physical, velocities
-    GADGET's sqrt(a) dx/dt; box_size a number or three)."""
-    import h5py
-
-    count = len(positions)
-    with h5py.File(path, "w") as f:
-        h = f.create_group("Header")
-        h.attrs["NumPart_ThisFile"] = np.array([count, 0, 0, 0, 0, 0], dtype=np.uint64)
-        h.attrs["NumPart_Total"] = h.attrs["NumPart_ThisFile"]
-        h.attrs["MassTable"] = np.array([mass, 0, 0, 0, 0, 0])
-        h.attrs["Time"] = a_begin
-        h.attrs["Redshift"] = 1 / a_begin - 1
-        h.attrs["BoxSize"] = box_size
-        h.attrs["NumFilesPerSnapshot"] = 1
-        h.attrs["Flag_Entropy_ICs"] = 0
-        g = f.create_group("PartType0")
-        g["Coordinates"], g["Velocities"] = positions, velocities
-        g["ParticleIDs"] = np.arange(1, count + 1, dtype=np.uint64)
-        g["InternalEnergy"] = np.broadcast_to(np.asarray(u, dtype=float), (count,)).copy()
+    """GADGET HDF5 ICs of gas alone at scale factor a_begin (u physical, velocities
+    GADGET's sqrt(a) dx/dt): snapshot.write_gas_ics with the redshift set."""
+    write_gas_ics_at(path, positions, velocities, mass, u, a_begin, box_size, redshift=1 / a_begin - 1)
 
 
 def write_ics(path, n, a_begin, a_caustic, u_begin, perturbed=True):

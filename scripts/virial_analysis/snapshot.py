@@ -267,3 +267,24 @@ def find_snapshots(output_dir, base: str = "snapshot") -> list[Path]:
             if first.is_file():
                 found.setdefault(int(m.group(1)), first)
     return [found[n] for n in sorted(found)]
+
+
+def write_gas_ics(path, positions, velocities, mass, u, time, box_size, redshift=0.0):
+    """GADGET HDF5 ICs (INTERFACE.md) of gas alone: IDs 1..N in row order, one particle
+    mass in the MassTable, InternalEnergy u per particle or one value for all (code
+    units, Flag_Entropy_ICs 0); box_size a number or three."""
+    count = len(positions)
+    with h5py.File(path, "w") as f:
+        h = f.create_group("Header")
+        h.attrs["NumPart_ThisFile"] = np.array([count, 0, 0, 0, 0, 0], dtype=np.uint64)
+        h.attrs["NumPart_Total"] = h.attrs["NumPart_ThisFile"]
+        h.attrs["MassTable"] = np.array([mass, 0, 0, 0, 0, 0])
+        h.attrs["Time"] = time
+        h.attrs["Redshift"] = redshift
+        h.attrs["BoxSize"] = box_size
+        h.attrs["NumFilesPerSnapshot"] = 1
+        h.attrs["Flag_Entropy_ICs"] = 0
+        g = f.create_group("PartType0")
+        g["Coordinates"], g["Velocities"] = positions, velocities
+        g["ParticleIDs"] = np.arange(1, count + 1, dtype=np.uint64)
+        g["InternalEnergy"] = np.broadcast_to(np.asarray(u, dtype=float), (count,)).copy()

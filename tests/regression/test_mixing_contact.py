@@ -26,11 +26,17 @@ SphFormulation pressure-entropy (Hopkins 2013) smooths the pressure itself: with
 1.9% at t = 1 (the contact 1.6%, the pulses 1.7%; still not the 1%), checked < 2.5% and at
 most half the density-entropy error; its heating uses dA/du of the total energy, so the
 energy holds to 1e-4 (7e-6 measured); 1-3 ranks agree for both formulations.
+
+1-D, the setup of targets.md section 7 itself (rho 4 | 1 at P = 1, equal masses, periodic
+unit interval; virial_analysis.contact.write_contact_1d): pressure-entropy with mixing at
+alpha_u = 1 (MixingSwitch none) and 8 neighbours meets the 1%: 0.78% at t = 1 with 2,000
+particles (n = 800 per unit length of the light gas), 1.17% at n = 400, so the check is
+< 1% at n = 800 and a lower error than at n = 400 (docs/validation.md).
 """
 import numpy as np
 
 from harness import Checks, by_id, read_energy, read_snapshot, run, write_params
-from virial_analysis.contact import pressure_errors
+from virial_analysis.contact import pressure_errors, write_contact_1d
 
 P0 = 2.5
 checks = Checks("mixing_contact")
@@ -78,6 +84,26 @@ checks.check(mixing < 0.05, f"with mixing the pressure error is {mixing:.4f}")
 # sound pulses of the lattices' settling at the contact remain, docs/validation.md).
 checks.check(pressure_entropy < 0.025, f"pressure-entropy with mixing: the pressure error is {pressure_entropy:.4f}")
 checks.check(pressure_entropy < 0.5 * mixing, "pressure-entropy does not halve the density-entropy error")
+
+errors_1d = {}
+for n in (400, 800):
+    name = f"contact1d_n{n}"
+    write_contact_1d(work / f"{name}.hdf5", n, 1.0, 5 / 3)
+    values = {"InitCondFile": work / name, "OutputDir": work / name, "TimeBegin": 0, "TimeMax": 1.0,
+              "BoxSize": 1, "NumDimensions": 1, "MaxSizeTimestep": 0.01, "TimeBetSnapshot": 1.0,
+              "Physics": "hydro mixing", "SphFormulation": "pressure-entropy", "MixingSwitch": "none",
+              "DesNumNgb": 8, "MaxNumNgbDeviation": 0.05}
+    run([write_params(work / f"{name}.param", values)], ranks=2)
+    gas = read_snapshot(work / name / "snapshot_001.hdf5").gas
+    e = pressure_errors(gas["Pressure"], gas["Coordinates"][:, 0], gas["SmoothingLength"], (0.25, 0.75), 1.0, 1.0, 32)
+    energy = read_energy(work / name / "energy.csv")
+    drift = np.max(np.abs(energy["e_total"] / energy["e_total"][0] - 1))
+    errors_1d[n] = e["max"]
+    print(f"1-D, n = {n}: max |P/P0 - 1| = {e['max']:.4f} (contact {e['contact']:.4f}, waves {e['waves']:.4f}); "
+          f"max |dE/E| = {drift:.2e}")
+    checks.check(drift < 1e-4, f"1-D, n = {n}: total energy changed by {drift:.2e}")
+checks.check(errors_1d[800] < 0.01, f"1-D, n = 800: the pressure error is {errors_1d[800]:.4f} (>= 1%)")
+checks.check(errors_1d[800] < errors_1d[400], "1-D: the pressure error does not fall from n = 400 to 800")
 
 for formulation in ("density-entropy", "pressure-entropy"):
     fields = {}
