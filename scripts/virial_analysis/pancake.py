@@ -52,10 +52,12 @@ def adiabat(q_x, a, a_begin, a_caustic, u_begin):
     return u_begin * (a_begin / a) ** (3 * GAMMA - 3) * ratio ** (GAMMA - 1)
 
 
-def write_gas_ics(path, positions, velocities, mass, u, a_begin, box_size):
-    """GADGET HDF5 ICs of gas alone at scale factor a_begin (u physical, velocities
-    GADGET's sqrt(a) dx/dt): snapshot.write_gas_ics with the redshift set."""
-    write_gas_ics_at(path, positions, velocities, mass, u, a_begin, box_size, redshift=1 / a_begin - 1)
+def write_gas_ics(path, positions, velocities, mass, u, a_begin, box_size, flag_entropy=0):
+    """GADGET HDF5 ICs of gas alone at scale factor a_begin (u physical, or the entropy A of
+    the physical density with flag_entropy 1; velocities GADGET's sqrt(a) dx/dt):
+    snapshot.write_gas_ics with the redshift set."""
+    write_gas_ics_at(path, positions, velocities, mass, u, a_begin, box_size, redshift=1 / a_begin - 1,
+                     flag_entropy=flag_entropy)
 
 
 def write_ics(path, n, a_begin, a_caustic, u_begin, perturbed=True):

@@ -269,10 +269,11 @@ def find_snapshots(output_dir, base: str = "snapshot") -> list[Path]:
     return [found[n] for n in sorted(found)]
 
 
-def write_gas_ics(path, positions, velocities, mass, u, time, box_size, redshift=0.0):
+def write_gas_ics(path, positions, velocities, mass, u, time, box_size, redshift=0.0, flag_entropy=0):
     """GADGET HDF5 ICs (INTERFACE.md) of gas alone: IDs 1..N in row order, one particle
     mass in the MassTable, InternalEnergy u per particle or one value for all (code
-    units, Flag_Entropy_ICs 0); box_size a number or three."""
+    units; with flag_entropy 1 it holds the entropy A instead, as Flag_Entropy_ICs 1
+    says); box_size a number or three."""
     count = len(positions)
     with h5py.File(path, "w") as f:
         h = f.create_group("Header")
@@ -283,7 +284,7 @@ def write_gas_ics(path, positions, velocities, mass, u, time, box_size, redshift
         h.attrs["Redshift"] = redshift
         h.attrs["BoxSize"] = box_size
         h.attrs["NumFilesPerSnapshot"] = 1
-        h.attrs["Flag_Entropy_ICs"] = 0
+        h.attrs["Flag_Entropy_ICs"] = np.int32(flag_entropy)
         g = f.create_group("PartType0")
         g["Coordinates"], g["Velocities"] = positions, velocities
         g["ParticleIDs"] = np.arange(1, count + 1, dtype=np.uint64)

@@ -39,6 +39,8 @@ add_regression(test_conduction_cluster)
 # virial ics glass (2-D and 3-D, density scatter recomputed in numpy) and its tiling by sod and kh
 # --glass: about 10 s.
 add_regression(test_glass)
+# Standing contact (Price 2008): 2-D density- and pressure-entropy at n = 48, the 1% at
+# n = 144 (Wendland C2 36, about 65 s), 1-D at n = 400 and 800, 1-3 ranks: about 90 s.
 add_regression(test_mixing_contact)
 add_regression(test_modules_off)
 # Einstein-de Sitter, TreePM: a 16^3 lattice with one Zel'dovich plane wave grows as D = a

@@ -15,17 +15,23 @@ Measured as targets.md section 7 defines it (max over all particles at t = 1) an
 two: "contact" = the largest |P_i - P_amb| / P0 within H of a contact, P_amb the mean P of
 the particles between H and 2H from it (removes the box-scale sound waves the relaxing
 blip launches), and "waves" = the largest |P / P0 - 1| of the y-layer means.
-Not met: the 1% of the issue: with MixingSwitch price (the source as in Price's code,
-physics.md) 4.93% at t = 1, of which the contact itself 5.0% against the gas beside it,
+Density-entropy SPH does not reach the 1% of the issue: with MixingSwitch price (the source
+as in Price's code, physics.md) 4.93% at t = 1, of which the contact itself 5.0% against the gas beside it,
 the sound pulses the relaxing blip sheds 3.9%; no resolution, glass, MixingAlpha or switch
 brings it to 1%: the force of this SPH formulation at a density jump is not zero at
 uniform P (from ICs with P_i = P0 exactly it still reaches 26% without mixing, 8.8% with),
 and the pulses of the contact's settling are not damped (docs/validation.md).
 
 SphFormulation pressure-entropy (Hopkins 2013) smooths the pressure itself: with mixing
-1.9% at t = 1 (the contact 1.6%, the pulses 1.7%; still not the 1%), checked < 2.5% and at
-most half the density-entropy error; its heating uses dA/du of the total energy, so the
-energy holds to 1e-4 (7e-6 measured); 1-3 ranks agree for both formulations.
+1.9% at t = 1 with these settings (cubic, 80 neighbours: past the cubic spline's pairing
+limit), checked < 2.5% and at most half the density-entropy error; its heating uses dA/du
+of the total energy, so the energy holds to 1e-4 (7e-6 measured); 1-3 ranks agree for both
+formulations.
+
+The 1% of the issue, 2-D: pressure-entropy with mixing at alpha_u = 1 (MixingSwitch none)
+and Wendland C2 at 36 neighbours (no pairing instability, a support of 3.4 spacings)
+converges to it: 1.31% / 0.96% / 0.76% at n = 48 / 96 / 144 (docs/validation.md). Checked:
+< 1% at n = 144 (59,760 particles, about 65 s on 2 ranks), energy to 1e-4.
 
 1-D, the setup of targets.md section 7 itself (rho 4 | 1 at P = 1, equal masses, periodic
 unit interval; virial_analysis.contact.write_contact_1d): pressure-entropy with mixing at
@@ -43,14 +49,15 @@ checks = Checks("mixing_contact")
 work = checks.work
 
 
-def contact_run(name, n, physics, time_max, ranks=2, formulation="density-entropy"):
-    """Runs the scene; physics "hydro mixing" uses Price's switch."""
+def contact_run(name, n, physics, time_max, ranks=2, formulation="density-entropy", **settings):
+    """Runs the scene; physics "hydro mixing" uses Price's switch unless settings say otherwise."""
     run(["ics", "kh", "--variant", "sharp", "--contrast", 4, "--shear", 0, "--amplitude", 0, "--n", n,
          "-o", work / f"blip{n}.hdf5"])
     values = {"InitCondFile": work / f"blip{n}", "OutputDir": work / name, "TimeBegin": 0, "TimeMax": time_max,
               "BoxSize": 1, "NumDimensions": 2, "MaxSizeTimestep": 0.05, "TimeBetSnapshot": time_max,
               "Physics": physics, "DesNumNgb": 80, "MaxNumNgbDeviation": 0.1, "MixingSwitch": "price",
               "SphFormulation": formulation}
+    values.update(settings)
     run([write_params(work / f"{name}.param", values)], ranks=ranks)
     return work / name
 
@@ -84,6 +91,18 @@ checks.check(mixing < 0.05, f"with mixing the pressure error is {mixing:.4f}")
 # sound pulses of the lattices' settling at the contact remain, docs/validation.md).
 checks.check(pressure_entropy < 0.025, f"pressure-entropy with mixing: the pressure error is {pressure_entropy:.4f}")
 checks.check(pressure_entropy < 0.5 * mixing, "pressure-entropy does not halve the density-entropy error")
+
+# The issue's 1% in 2-D, at the settings that converge to it.
+out = contact_run("contact2d_n144", 144, "hydro mixing", 1.0, formulation="pressure-entropy", MixingSwitch="none",
+                  SphKernel="wendland2", DesNumNgb=36)
+gas = read_snapshot(out / "snapshot_001.hdf5").gas
+e = pressure_errors(gas["Pressure"], gas["Coordinates"][:, 1], gas["SmoothingLength"], (0.25, 0.75), 1.0, P0, 24)
+energy = read_energy(out / "energy.csv")
+drift = np.max(np.abs(energy["e_total"] / energy["e_total"][0] - 1))
+print(f"2-D, n = 144, pressure-entropy, alpha_u = 1, wendland2 36: max |P/P0 - 1| = {e['max']:.4f} (contact "
+      f"{e['contact']:.4f}, waves {e['waves']:.4f}); max |dE/E| = {drift:.2e}")
+checks.check(e["max"] < 0.01, f"2-D, n = 144: the pressure error is {e['max']:.4f} (>= 1%)")
+checks.check(drift < 1e-4, f"2-D, n = 144: total energy changed by {drift:.2e}")
 
 errors_1d = {}
 for n in (400, 800):

@@ -20,6 +20,10 @@
    rho_c), constant (SPH's discrete sound speed is 4% below c_c at this resolution, as in
    a static box). A wrong hydro kick factor or a-factor in the pressure force makes the
    phase nonlinear in tau, and no single frequency fits.
+4. The same sound wave from ICs that give the entropy (Flag_Entropy_ICs 1): GADGET-2 takes
+   the ICs' A as the entropy of the physical density, rho / a^3, with no conversion
+   (init.c), and so must virial. ICs holding the u run's t = 0 Entropy must keep it bit
+   for bit and give the u run's final snapshot.
 
 Tolerances, calibrated at 1.5 to 2 times what 2 ranks measure (1 rank agrees; numbers in
 tests/regression/CMakeLists.txt and docs/validation.md), per snapshot a = 0.2 / 0.4 / 0.8:
@@ -172,4 +176,28 @@ fitted, residual = frequencies[best] / (sound * k_wave), residuals[best]
 print(f"sound wave: cos(omega tau) fits with omega = {fitted:.4f} c_c k, largest residual {residual:.4f} xi0")
 checks.check(0.93 < fitted <= 1.0, f"sound wave: frequency {fitted:.4f} c_c k, not SPH's 0.96 (0.93 to 1)")
 checks.check(residual < 0.02, f"sound wave: no single frequency in tau fits (residual {residual:.4f} xi0 > 0.02)")
+
+# ---------------------------------------------------------------- 4. entropy ICs, comoving
+# entropy_begin is the u run's t = 0 Entropy in ID order, and IDs are 1..N in row order.
+P.write_gas_ics(work / "sound_entropy.hdf5", positions, np.zeros_like(q), P.MEAN_DENSITY * box_yz ** 2 / len(q),
+                entropy_begin, a_begin, [1.0, box_yz, box_yz], flag_entropy=1)
+entropy_out = work / "sound_entropy_out"
+params = write_params(work / "sound_entropy.param", P.parameters(
+    work / "sound_entropy", entropy_out, nx, a_begin, a_end, Physics="hydro", BoxSize=f"1 {box_yz} {box_yz}",
+    TimeBetSnapshot=(a_end / a_begin) ** 0.125, MaxNumNgbDeviation=1e-3))
+run([params], ranks=2)
+given = read_snapshot(entropy_out / "snapshot_000.hdf5").parts[0]
+checks.check(np.array_equal(given["Entropy"][np.argsort(given["ParticleIDs"])], entropy_begin),
+             "comoving entropy ICs: the t = 0 Entropy is not the A given")
+last_u = read_snapshot(sound_out / "snapshot_008.hdf5").parts[0]
+last_a = read_snapshot(entropy_out / "snapshot_008.hdf5").parts[0]
+for field in ("Coordinates", "Velocities", "InternalEnergy", "Density"):
+    a_field = last_a[field][np.argsort(last_a["ParticleIDs"])]
+    u_field = last_u[field][np.argsort(last_u["ParticleIDs"])]
+    if field == "Coordinates":
+        diff = np.max(np.abs(a_field - u_field)) / spacing
+    else:
+        diff = np.max(np.abs(a_field - u_field)) / np.max(np.abs(u_field))
+    print(f"comoving entropy ICs at a = {a_end}: {field} differs from the u run by {diff:.1e}")
+    checks.check(diff < 1e-10, f"comoving entropy ICs: {field} differs from the u run's by {diff:.2e}")
 checks.finish()
