@@ -6,6 +6,7 @@ of targets.md section 7 over time (virial_analysis.contact; docs/validation.md
 
     scripts/bench/mixing_contact.py OUT --dims 3 [--glass-n 512 | --nl 32] [--physics "hydro mixing"]
                                     [--set Key=Value ...] [--ranks 2] [--time-max 1]
+    scripts/bench/mixing_contact.py OUT --dims 3 --contrast 4 --glass-n 512 ...
     scripts/bench/mixing_contact.py OUT --dims 2 [--glass-n 576 | --n 48] ...
     scripts/bench/mixing_contact.py OUT --dims 1 [--n 200] ...
 
@@ -15,6 +16,11 @@ P = 2.5, contacts at y = 1/4 and 3/4), the settings of tests/regression/test_mix
 0.5, contacts at x = 0 and 1), the settings of paramfiles/sod.param. A glass of --glass-n
 points (`virial ics glass`) replaces the lattices when given: in 3-D a glass of 512 is as
 fine as --nl 32 (dense spacing 1/32), in 2-D one of 576 as --n 48.
+3-D --contrast 4 (targets.md's rho 4 | 1, which tiles of one glass cannot make with equal
+masses): rho 4 | 1 at P = 1 in the periodic box 1 x 1/4 x 1/4 (contacts at x = 1/4 and
+3/4), cubes of side 1/8 tiled with a glass of --glass-n points in the light gas and one of
+4 --glass-n in the dense gas (virial_analysis.contact.write_contact_3d); kernel and
+neighbours from --set.
 1-D: the setup of targets.md section 7 itself, written here: rho 4 | 1 at P = 1 in the
 periodic unit interval (contacts at x = 1/4 and 3/4), equal masses on cell-centred
 lattices, --n points per unit length in the light gas, gamma 5/3, the 1-D default kernel.
@@ -30,7 +36,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "scripts"))
 from virial_analysis import find_snapshots, read_energy, read_snapshot  # noqa: E402
-from virial_analysis.contact import pressure_errors, write_contact_1d  # noqa: E402
+from virial_analysis.contact import pressure_errors, write_contact_1d, write_contact_3d  # noqa: E402
 from virial_analysis.launch import mpirun_command  # noqa: E402
 
 
@@ -40,6 +46,8 @@ def main():
     ap.add_argument("--dims", type=int, choices=(1, 2, 3), default=3)
     ap.add_argument("--glass-n", type=int, help="tile a glass of this many points instead of the lattices")
     ap.add_argument("--nl", type=int, default=32, help="3-D lattices: points per unit length on the dense side")
+    ap.add_argument("--contrast", type=int, choices=(4, 8), default=8,
+                    help="3-D: 8 (the Sod tube's rho 1 | 0.125) or 4 (two glasses, needs --glass-n)")
     ap.add_argument("--n", type=int, default=48,
                     help="1-D and 2-D lattices: points per unit length in the light phase (1-D default 200)")
     ap.add_argument("--physics", default="hydro mixing")
@@ -57,6 +65,18 @@ def main():
         params = {"BoxSize": 1, "NumDimensions": 1, "MaxSizeTimestep": 0.01, "AdiabaticIndex": 5 / 3}
         p0, axis, contacts, period, layers = 1.0, 0, (0.25, 0.75), 1.0, 32
         print(write_contact_1d(out / "contact.hdf5", 200 if args.n == 48 else args.n, p0, params["AdiabaticIndex"]))
+    elif args.dims == 3 and args.contrast == 4:
+        if not args.glass_n:
+            ap.error("--contrast 4 needs --glass-n")
+        params = {"BoxSize": "1 0.25 0.25", "MaxSizeTimestep": 0.01, "MaxNumNgbDeviation": 1}
+        p0, axis, contacts, period, layers = 1.0, 0, (0.25, 0.75), 1.0, 64
+        glasses = []
+        for count in (args.glass_n, 4 * args.glass_n):
+            glass = out / f"glass{count}.hdf5"
+            print(subprocess.run(virial + ["ics", "glass", "--n", str(count), "--dims", "3", "-o", str(glass)],
+                                 check=True, capture_output=True, text=True).stdout.splitlines()[0])
+            glasses.append(read_snapshot(glass).gas["Coordinates"])
+        print(write_contact_3d(out / "contact.hdf5", glasses[0], glasses[1], p0, 5 / 3))
     elif args.dims == 3:
         ics += ["sod", "--ybits", "2", "--p-left", "1", "--p-right", "1", "--nl", str(args.nl)]
         params = {"BoxSize": "2 0.5 0.5", "MaxSizeTimestep": 0.01, "SphKernel": "cubic", "DesNumNgb": 48,
@@ -68,7 +88,8 @@ def main():
         params = {"BoxSize": 1, "NumDimensions": 2, "MaxSizeTimestep": 0.05, "DesNumNgb": 80,
                   "MaxNumNgbDeviation": 0.1}
         p0, axis, contacts, period, layers = 2.5, 1, (0.25, 0.75), 1.0, 24
-    if args.glass_n and args.dims > 1:
+    written = args.dims == 1 or (args.dims == 3 and args.contrast == 4)
+    if args.glass_n and not written:
         glass = out / "glass.hdf5"
         glass_args = ["ics", "glass", "--n", str(args.glass_n), "--dims", str(args.dims)]
         if args.dims == 2:
@@ -76,7 +97,7 @@ def main():
         print(subprocess.run(virial + glass_args + ["-o", str(glass)], check=True, capture_output=True,
                              text=True).stdout.splitlines()[0])
         ics += ["--glass", str(glass)]
-    if args.dims > 1:
+    if not written:
         print(subprocess.run(virial + ics + ["-o", str(out / "contact.hdf5")], check=True, capture_output=True,
                              text=True).stdout.splitlines()[0])
     params.update({"InitCondFile": out / "contact", "OutputDir": out / "output", "TimeBegin": 0,

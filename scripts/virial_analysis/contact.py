@@ -56,3 +56,30 @@ def write_contact_1d(path, n, p0, gamma, contrast=4):
     positions[:, 0] = x
     write_gas_ics(path, positions, np.zeros_like(positions), 0.5 / light, p0 / ((gamma - 1) * rho), 0.0, 1.0)
     return f"1-D standing contact: {len(x)} particles, rho {contrast} | 1, P {p0}, mass {0.5 / light:.6g}"
+
+
+def write_contact_3d(path, light_glass, dense_glass, p0, gamma, tile=0.125, cross_section=0.25):
+    """The same contact in 3-D from glasses: the periodic box 1 x cross_section^2 with the
+    dense gas on [1/4, 3/4) and the light gas elsewhere, each tiled with cubes of side
+    `tile` of a unit glass (`virial ics glass --dims 3`; positions in [0, 1)^3): dense_glass
+    in the dense gas, light_glass in the light gas. Equal masses, so the density contrast is
+    len(dense_glass) / len(light_glass) (light rho 1). Returns a one-line description."""
+    light_glass, dense_glass = np.asarray(light_glass, dtype=float), np.asarray(dense_glass, dtype=float)
+    across, along = int(round(cross_section / tile)), int(round(0.5 / tile))
+    if abs(across * tile - cross_section) > 1e-12 or abs(along * tile - 0.5) > 1e-12:
+        raise ValueError("tile must divide the cross-section and 1/2")
+    contrast = len(dense_glass) / len(light_glass)
+    positions, rho = [], []
+    for glass, start, density in ((dense_glass, 0.25, contrast), (light_glass, 0.75, 1.0)):
+        for i in range(along):
+            for j in range(across):
+                for k in range(across):
+                    positions.append(glass * tile + np.array([start + i * tile, j * tile, k * tile]))
+                    rho.append(np.full(len(glass), density))
+    positions, rho = np.concatenate(positions), np.concatenate(rho)
+    positions[:, 0] %= 1.0
+    mass = tile ** 3 / len(light_glass)
+    write_gas_ics(path, positions, np.zeros_like(positions), mass, p0 / ((gamma - 1) * rho), 0.0,
+                  [1.0, cross_section, cross_section])
+    return (f"3-D standing contact: {len(positions)} particles from glasses of {len(dense_glass)} and "
+            f"{len(light_glass)} points, rho {contrast:g} | 1, P {p0}, box 1 x {cross_section} x {cross_section}")

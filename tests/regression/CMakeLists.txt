@@ -40,7 +40,8 @@ add_regression(test_conduction_cluster)
 # --glass: about 10 s.
 add_regression(test_glass)
 # Standing contact (Price 2008): 2-D density- and pressure-entropy at n = 48, the 1% at
-# n = 144 (Wendland C2 36, about 65 s), 1-D at n = 400 and 800, 1-3 ranks: about 90 s.
+# n = 144 (Wendland C2 36, about 65 s), 1-D at n = 400 and 800, the 2% in 3-D from glasses
+# (40,960 particles, Wendland C4 200, about 50 s), 1-3 ranks: about 140 s.
 add_regression(test_mixing_contact)
 add_regression(test_modules_off)
 # Einstein-de Sitter, TreePM: a 16^3 lattice with one Zel'dovich plane wave grows as D = a

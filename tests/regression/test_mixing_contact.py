@@ -38,11 +38,17 @@ unit interval; virial_analysis.contact.write_contact_1d): pressure-entropy with 
 alpha_u = 1 (MixingSwitch none) and 8 neighbours meets the 1%: 0.78% at t = 1 with 2,000
 particles (n = 800 per unit length of the light gas), 1.17% at n = 400, so the check is
 < 1% at n = 800 and a lower error than at n = 400 (docs/validation.md).
+
+3-D from a glass, targets.md's rho 4 | 1 (virial_analysis.contact.write_contact_3d: the box
+1 x 1/4 x 1/4, cubes of side 1/8 tiled with glasses of 512 points in the light gas and
+2,048 in the dense gas, 40,960 particles): pressure-entropy with mixing at alpha_u = 1 and
+Wendland C4 at 200 neighbours gives 1.32% at t = 1 (1.64% from glasses of 216 / 864),
+checked < 2% (the issue's bound), energy to 1e-4.
 """
 import numpy as np
 
 from harness import Checks, by_id, read_energy, read_snapshot, run, write_params
-from virial_analysis.contact import pressure_errors, write_contact_1d
+from virial_analysis.contact import pressure_errors, write_contact_1d, write_contact_3d
 
 P0 = 2.5
 checks = Checks("mixing_contact")
@@ -123,6 +129,25 @@ for n in (400, 800):
     checks.check(drift < 1e-4, f"1-D, n = {n}: total energy changed by {drift:.2e}")
 checks.check(errors_1d[800] < 0.01, f"1-D, n = 800: the pressure error is {errors_1d[800]:.4f} (>= 1%)")
 checks.check(errors_1d[800] < errors_1d[400], "1-D: the pressure error does not fall from n = 400 to 800")
+
+glasses = []
+for count in (512, 2048):
+    run(["ics", "glass", "--n", count, "--dims", 3, "-o", work / f"glass{count}.hdf5"])
+    glasses.append(read_snapshot(work / f"glass{count}.hdf5").gas["Coordinates"])
+write_contact_3d(work / "contact3d.hdf5", glasses[0], glasses[1], 1.0, 5 / 3)
+values = {"InitCondFile": work / "contact3d", "OutputDir": work / "contact3d", "TimeBegin": 0, "TimeMax": 1.0,
+          "BoxSize": "1 0.25 0.25", "MaxSizeTimestep": 0.01, "TimeBetSnapshot": 1.0, "Physics": "hydro mixing",
+          "SphFormulation": "pressure-entropy", "MixingSwitch": "none", "SphKernel": "wendland4", "DesNumNgb": 200,
+          "MaxNumNgbDeviation": 1}
+run([write_params(work / "contact3d.param", values)], ranks=2)
+gas = read_snapshot(work / "contact3d" / "snapshot_001.hdf5").gas
+e = pressure_errors(gas["Pressure"], gas["Coordinates"][:, 0], gas["SmoothingLength"], (0.25, 0.75), 1.0, 1.0, 64)
+energy = read_energy(work / "contact3d" / "energy.csv")
+drift = np.max(np.abs(energy["e_total"] / energy["e_total"][0] - 1))
+print(f"3-D glass, rho 4 | 1: max |P/P0 - 1| = {e['max']:.4f} (contact {e['contact']:.4f}, waves {e['waves']:.4f}); "
+      f"max |dE/E| = {drift:.2e}")
+checks.check(e["max"] < 0.02, f"3-D glass: the pressure error is {e['max']:.4f} (>= 2%)")
+checks.check(drift < 1e-4, f"3-D glass: total energy changed by {drift:.2e}")
 
 for formulation in ("density-entropy", "pressure-entropy"):
     fields = {}
