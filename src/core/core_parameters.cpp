@@ -21,7 +21,7 @@ void declare_files(ParameterSchema& schema) {
   schema.add(Key("InitCondFile", KeyType::Text).required()
                  .doc("initial conditions file, without the .hdf5 suffix as in GADGET-4 (a "
                       "name that already ends in .hdf5 is used as is); GADGET binary ICs (ICFormat "
-                      "1, 2) as named, or a set NAME.0 ... NAME.K"));
+                      "1, 2) as named, or a set NAME.0 ... NAME.K, which comes first when both exist, as in GADGET"));
   schema.add(Key("OutputDir", KeyType::Text).required()
                  .doc("directory of snapshots, energy.csv, timings.csv and restartfiles/"));
   schema.add(Key("SnapshotFileBase", KeyType::Text).by_default("snapshot")

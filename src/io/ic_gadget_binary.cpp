@@ -239,11 +239,13 @@ class GadgetBinaryFormat final : public InitialConditionsFormat {
 };
 
 std::vector<std::string> GadgetBinaryFormat::resolve(const std::string& init_cond_file) const {
-  if (fs::exists(init_cond_file)) return {init_cond_file};
   const std::string first = init_cond_file + ".0";
-  if (!fs::exists(first))
-    throw InputError("InitCondFile '" + init_cond_file + "': neither " + init_cond_file + " nor " + first +
+  // As GADGET-2 and -4 (find_files): a set NAME.0 ... comes before a single file NAME.
+  if (!fs::exists(first)) {
+    if (fs::exists(init_cond_file)) return {init_cond_file};
+    throw InputError("InitCondFile '" + init_cond_file + "': neither " + first + " nor " + init_cond_file +
                      " exists; check the path (GADGET binary ICs are named as given, a set as NAME.0 ... NAME.K)");
+  }
   BinaryFile file(first, format_);
   const std::int32_t files = file.header(file.records().at(0)).num_files;
   if (files < 1) throw InputError(first + ": the header's num_files is " + std::to_string(files) + ", must be >= 1");

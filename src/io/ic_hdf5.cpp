@@ -51,13 +51,15 @@ class Hdf5Format final : public InitialConditionsFormat {
 std::vector<std::string> Hdf5Format::resolve(const std::string& init_cond_file) const {
   h5::silence_errors();
   std::string single = ends_with(init_cond_file, ".hdf5") ? init_cond_file : init_cond_file + ".hdf5";
-  if (fs::exists(single)) return {single};
   std::string base = ends_with(init_cond_file, ".hdf5") ? init_cond_file.substr(0, init_cond_file.size() - 5)
                                                         : init_cond_file;
   std::string first = base + ".0.hdf5";
-  if (!fs::exists(first))
-    throw InputError("InitCondFile '" + init_cond_file + "': neither " + single + " nor " + first +
+  // As GADGET-4 (IO_Def::find_files): a set NAME.0.hdf5 ... comes before a single NAME.hdf5.
+  if (!fs::exists(first)) {
+    if (fs::exists(single)) return {single};
+    throw InputError("InitCondFile '" + init_cond_file + "': neither " + first + " nor " + single +
                      " exists; check the path (given without the .hdf5 suffix, as in GADGET-4)");
+  }
   h5::Handle file = open_for_reading(first);
   h5::Handle header(H5Gopen2(file, "Header", H5P_DEFAULT));
   if (!header.valid()) throw InputError(first + ": no /Header group");

@@ -132,6 +132,23 @@ for name, reference, _ in variants:
     checks.check(np.all(by_id(out, "snapshot_000.hdf5", "PartType1", "Masses") == MASS_TABLE[1]),
                  f"{name}: type-1 masses are not MassTable[1]")
 
+# ---------------------------------------------------------------- a set before a single file
+# GADGET-2 and GADGET-4 (find_files) look for NAME.0 first and read NAME only without it.
+decoy = {t: dict(data) for t, data in parts64.items()}
+decoy[0]["InternalEnergy"] = 2 * parts64[0]["InternalEnergy"]
+for name, ic_format in (("both", 1), ("both_hdf5", 3)):
+    if ic_format == 1:
+        write_gadget_binary(work / name, decoy, mass_table=MASS_TABLE)
+        write_gadget_binary(work / name, parts64, mass_table=MASS_TABLE, num_files=2)
+    else:
+        write_snapshot(work / f"{name}.hdf5", decoy, time=0.0, box=1.0, mass_table=MASS_TABLE)
+        write_snapshot(work / name, parts64, time=0.0, box=1.0, mass_table=MASS_TABLE, num_files=2)
+    out = simulate(name, work / name, ic_format, 2)
+    read = by_id(out, "snapshot_000.hdf5", "PartType0", "InternalEnergy")
+    expected = parts64[0]["InternalEnergy"][np.argsort(parts64[0]["ParticleIDs"])]
+    checks.check(np.allclose(read, expected, rtol=1e-12),
+                 f"ICFormat {ic_format}: with both NAME and NAME.0 present the set was not the one read")
+
 # ---------------------------------------------------------------- Flag_Entropy_ICs 1
 
 
