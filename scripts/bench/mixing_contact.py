@@ -48,8 +48,9 @@ def main():
     ap.add_argument("--nl", type=int, default=32, help="3-D lattices: points per unit length on the dense side")
     ap.add_argument("--contrast", type=int, choices=(4, 8), default=8,
                     help="3-D: 8 (the Sod tube's rho 1 | 0.125) or 4 (two glasses, needs --glass-n)")
-    ap.add_argument("--n", type=int, default=48,
-                    help="1-D and 2-D lattices: points per unit length in the light phase (1-D default 200)")
+    ap.add_argument("--n", type=int,
+                    help="1-D and 2-D lattices: points per unit length in the light phase (default: 200 in 1-D, "
+                         "48 in 2-D)")
     ap.add_argument("--physics", default="hydro mixing")
     ap.add_argument("--set", nargs="*", default=[], help="further parameters Key=Value")
     ap.add_argument("--ranks", type=int, default=2)
@@ -64,7 +65,7 @@ def main():
     if args.dims == 1:
         params = {"BoxSize": 1, "NumDimensions": 1, "MaxSizeTimestep": 0.01, "AdiabaticIndex": 5 / 3}
         p0, axis, contacts, period, layers = 1.0, 0, (0.25, 0.75), 1.0, 32
-        print(write_contact_1d(out / "contact.hdf5", 200 if args.n == 48 else args.n, p0, params["AdiabaticIndex"]))
+        print(write_contact_1d(out / "contact.hdf5", args.n or 200, p0, params["AdiabaticIndex"]))
     elif args.dims == 3 and args.contrast == 4:
         if not args.glass_n:
             ap.error("--contrast 4 needs --glass-n")
@@ -84,7 +85,8 @@ def main():
                   "CourantFac": 0.1, "ErrTolIntAccuracy": 0.025}
         p0, axis, contacts, period, layers = 1.0, 0, (0.0, 1.0), 2.0, 64
     else:
-        ics += ["kh", "--variant", "sharp", "--contrast", "4", "--shear", "0", "--amplitude", "0", "--n", str(args.n)]
+        ics += ["kh", "--variant", "sharp", "--contrast", "4", "--shear", "0", "--amplitude", "0",
+                "--n", str(args.n or 48)]
         params = {"BoxSize": 1, "NumDimensions": 2, "MaxSizeTimestep": 0.05, "DesNumNgb": 80,
                   "MaxNumNgbDeviation": 0.1}
         p0, axis, contacts, period, layers = 2.5, 1, (0.25, 0.75), 1.0, 24
