@@ -83,3 +83,50 @@ def write_contact_3d(path, light_glass, dense_glass, p0, gamma, tile=0.125, cros
                   [1.0, cross_section, cross_section])
     return (f"3-D standing contact: {len(positions)} particles from glasses of {len(dense_glass)} and "
             f"{len(light_glass)} points, rho {contrast:g} | 1, P {p0}, box 1 x {cross_section} x {cross_section}")
+
+
+def plot_profiles(runs, axis, contact, p0, path, title="", half_width=0.1):
+    """P / P0 - 1 of every particle against its distance from one contact (within
+    half_width), one panel per run: runs is a list of (label, snapshot path)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .snapshot import read_snapshot
+
+    fig, axes = plt.subplots(1, len(runs), figsize=(3.6 * len(runs), 3.4), sharey=True, squeeze=False)
+    for ax, (label, snapshot) in zip(axes[0], runs):
+        snap = read_snapshot(snapshot)
+        gas = snap.gas
+        offset = np.asarray(gas["Coordinates"])[:, axis] - contact
+        near = np.abs(offset) < half_width
+        error = np.asarray(gas["Pressure"])[near] / p0 - 1
+        ax.plot(offset[near], 100 * error, ".", ms=1.5, alpha=0.5)
+        ax.axhspan(-1, 1, color="0.85", zorder=0)
+        ax.set_title(f"{label}\nt = {snap.time:g}: max {100 * np.abs(error).max():.2f}%", fontsize=8)
+        ax.set_xlabel("distance from the contact")
+    axes[0][0].set_ylabel("P / P0 - 1 (%)")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None):
+    import argparse
+
+    ap = argparse.ArgumentParser(description="P / P0 - 1 against the distance from a contact, one panel per run "
+                                             "(python -m virial_analysis.contact LABEL=SNAPSHOT ... -o FIG)")
+    ap.add_argument("runs", nargs="+", help="LABEL=SNAPSHOT")
+    ap.add_argument("-o", "--output", required=True)
+    ap.add_argument("--axis", type=int, default=1, help="coordinate across the contact (0, 1 or 2)")
+    ap.add_argument("--contact", type=float, default=0.25)
+    ap.add_argument("--p0", type=float, default=2.5)
+    ap.add_argument("--title", default="")
+    args = ap.parse_args(argv)
+    runs = [tuple(item.split("=", 1)) for item in args.runs]
+    plot_profiles(runs, args.axis, args.contact, args.p0, args.output, args.title)
+
+
+if __name__ == "__main__":
+    main()
