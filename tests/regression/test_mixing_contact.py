@@ -9,7 +9,7 @@ Physics hydro mixing and Price's time-dependent switch (MixingSwitch price, Mixi
 u is conducted until P is nearly continuous. Shown: the largest |P / P0 - 1| at t = 1
 falls at least 5 times with mixing and stays below 5%; the density jump stays (the dense
 strip's centre within 3% of 4); total energy conserved to 1e-3; 1, 2 and 3 ranks agree to
-1e-6 (n = 32, t = 0.25).
+1e-6 (n = 32, t = 0.25; also for the settings of the 1% below).
 
 Measured as targets.md section 7 defines it (max over all particles at t = 1) and split in
 two: "contact" = the largest |P_i - P_amb| / P0 within H of a contact, P_amb the mean P of
@@ -142,16 +142,19 @@ out = contact_1d_3d("contact3d", "1 0.25 0.25", 3, SphKernel="wendland4", DesNum
 e, _ = measure(out, "3-D glass, rho 4 | 1", 0, 1.0, 64)
 checks.check(e["max"] < 0.02, f"3-D glass: the pressure error is {e['max']:.4f} (>= 2%)")
 
-for formulation in ("density-entropy", "pressure-entropy"):
+for label, formulation, settings in (
+        ("density-entropy", "density-entropy", {}), ("pressure-entropy", "pressure-entropy", {}),
+        ("the contact's settings", "pressure-entropy", {"MixingSwitch": "none", "SphKernel": "wendland2",
+                                                        "DesNumNgb": 36})):
     fields = {}
     for ranks in (1, 2, 3):
-        out = contact_run(f"ranks{ranks}_{formulation}", 32, "hydro mixing", 0.25, ranks=ranks,
-                          formulation=formulation)
+        out = contact_run(f"ranks{ranks}_{label.replace(' ', '_')}", 32, "hydro mixing", 0.25, ranks=ranks,
+                          formulation=formulation, **settings)
         fields[ranks] = by_id(read_snapshot(out / "snapshot_001.hdf5"))[0]
     for ranks in (1, 3):
         for field in ("InternalEnergy", "Velocities", "MixingAlphaU", "Pressure"):
             a, b = fields[2][field], fields[ranks][field]
             diff = np.max(np.abs(a - b)) / max(np.max(np.abs(a)), 1e-300)
-            checks.check(diff < 1e-6, f"{formulation}, {field}: {ranks} and 2 ranks differ by {diff:.2e}")
-    print(f"{formulation}: 1-3 ranks compared (n = 32, t = 0.25)")
+            checks.check(diff < 1e-6, f"{label}, {field}: {ranks} and 2 ranks differ by {diff:.2e}")
+    print(f"{label}: 1-3 ranks compared (n = 32, t = 0.25)")
 checks.finish()
