@@ -12,6 +12,9 @@ endfunction()
 add_regression(test_free_streaming)
 add_regression(test_restart)
 add_regression(test_crash_safety)
+# Restarts with pressure-entropy SPH, conduction and mixing (individual steps): byte-identical
+# outputs after two stops (a few seconds).
+add_regression(test_restart_physics)
 add_regression(test_bad_input)
 # GADGET binary ICs (ICFormat 1, 2) against the same particles in HDF5, bit for bit on 1-3
 # ranks; Flag_Entropy_ICs 1; bad binary files. About 40 s on 2 ranks.
