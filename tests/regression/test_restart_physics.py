@@ -2,7 +2,7 @@
 ics conduction --dims 2 --n 32 --u 1 --amplitude 3 --shape step`: u 1 | 4 at uniform
 density, so the hot gas takes half the cold gas's steps and expands into it) run with
 pressure-entropy SPH, `Physics hydro conduction mixing` (constant diffusivity; Price's
-switch, so alpha_u evolves per particle), to t = 0.3 on 2 ranks, with individual steps
+switch, so alpha_u evolves per particle), to t = 0.3 on 2 and 3 ranks, with individual steps
 (28 of its 64 steps move part of the particles). A `stop` file put in OutputDir before
 each start stops the run at its first check, after one step; two such stops and a final
 continuation (RESTARTFLAG 1) must write snapshots and energy.csv (with the modules'
@@ -34,20 +34,21 @@ def setup(name):
     return folder
 
 
-reference = setup("reference")
-run(["run.param"], ranks=2, cwd=reference)
-
-stopped = setup("stopped")
-for attempt, restart in enumerate((False, True)):
-    (stopped / "out").mkdir(exist_ok=True)
-    (stopped / "out" / "stop").write_text("")
-    proc = run(["run.param"] + (["1"] if restart else []), ranks=2, cwd=stopped)
-    checks.check("restart files written" in proc.stdout, f"stop {attempt + 1}: no restart files:\n{proc.stdout[-1500:]}")
-    checks.check(not (stopped / "out" / outputs[-2]).exists(), f"stop {attempt + 1}: the run finished anyway")
-run(["run.param", "1"], ranks=2, cwd=stopped)
-for name in outputs:
-    a, b = reference / "out" / name, stopped / "out" / name
-    if checks.check(b.exists(), f"{name} missing after the restarts"):
-        checks.check(filecmp.cmp(a, b, shallow=False), f"{name} differs from the uninterrupted run")
-print(f"two stops and restarts: {len(outputs)} outputs compared byte for byte")
+for ranks in (2, 3):
+    reference = setup(f"reference_np{ranks}")
+    run(["run.param"], ranks=ranks, cwd=reference)
+    stopped = setup(f"stopped_np{ranks}")
+    for attempt, restart in enumerate((False, True)):
+        (stopped / "out").mkdir(exist_ok=True)
+        (stopped / "out" / "stop").write_text("")
+        proc = run(["run.param"] + (["1"] if restart else []), ranks=ranks, cwd=stopped)
+        checks.check("restart files written" in proc.stdout,
+                     f"np{ranks}, stop {attempt + 1}: no restart files:\n{proc.stdout[-1500:]}")
+        checks.check(not (stopped / "out" / outputs[-2]).exists(), f"np{ranks}, stop {attempt + 1}: the run finished")
+    run(["run.param", "1"], ranks=ranks, cwd=stopped)
+    for name in outputs:
+        a, b = reference / "out" / name, stopped / "out" / name
+        if checks.check(b.exists(), f"np{ranks}: {name} missing after the restarts"):
+            checks.check(filecmp.cmp(a, b, shallow=False), f"np{ranks}: {name} differs from the uninterrupted run")
+    print(f"np{ranks}: two stops and restarts, {len(outputs)} outputs compared byte for byte")
 checks.finish()
