@@ -11,7 +11,7 @@ particles' own pressure); split here into
 """
 import numpy as np
 
-from .snapshot import write_gas_ics
+from .snapshot import read_snapshot, write_gas_ics
 
 
 def _distance(coordinate, contact, period):
@@ -43,6 +43,11 @@ def pressure_errors(pressure, coordinate, support, contacts, period, p0, layers)
             "contact": float(contact), "waves": float(np.max(np.abs(means)))}
 
 
+def _write_at_rest(path, positions, rho, mass, p0, gamma, box_size):
+    """Gas at rest at pressure p0: u = p0 / ((gamma - 1) rho) for each particle's phase density."""
+    write_gas_ics(path, positions, np.zeros_like(positions), mass, p0 / ((gamma - 1) * rho), 0.0, box_size)
+
+
 def write_contact_1d(path, n, p0, gamma, contrast=4):
     """The standing contact of targets.md section 7 as HDF5 ICs: the periodic unit interval
     with rho = contrast on [1/4, 3/4) and 1 elsewhere, at pressure p0 and rest; equal masses
@@ -54,7 +59,7 @@ def write_contact_1d(path, n, p0, gamma, contrast=4):
     rho = np.concatenate([np.full(dense, float(contrast)), np.ones(light)])
     positions = np.zeros((len(x), 3))
     positions[:, 0] = x
-    write_gas_ics(path, positions, np.zeros_like(positions), 0.5 / light, p0 / ((gamma - 1) * rho), 0.0, 1.0)
+    _write_at_rest(path, positions, rho, 0.5 / light, p0, gamma, 1.0)
     return f"1-D standing contact: {len(x)} particles, rho {contrast} | 1, P {p0}, mass {0.5 / light:.6g}"
 
 
@@ -79,8 +84,7 @@ def write_contact_3d(path, light_glass, dense_glass, p0, gamma, tile=0.125, cros
     positions, rho = np.concatenate(positions), np.concatenate(rho)
     positions[:, 0] %= 1.0
     mass = tile ** 3 / len(light_glass)
-    write_gas_ics(path, positions, np.zeros_like(positions), mass, p0 / ((gamma - 1) * rho), 0.0,
-                  [1.0, cross_section, cross_section])
+    _write_at_rest(path, positions, rho, mass, p0, gamma, [1.0, cross_section, cross_section])
     return (f"3-D standing contact: {len(positions)} particles from glasses of {len(dense_glass)} and "
             f"{len(light_glass)} points, rho {contrast:g} | 1, P {p0}, box 1 x {cross_section} x {cross_section}")
 
@@ -91,8 +95,6 @@ def plot_profiles(runs, axis, contact, p0, path, title="", half_width=0.1):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from .snapshot import read_snapshot
 
     fig, axes = plt.subplots(1, len(runs), figsize=(3.6 * len(runs), 3.4), sharey=True, squeeze=False)
     for ax, (label, snapshot) in zip(axes[0], runs):

@@ -57,8 +57,9 @@ work = checks.work
 
 def contact_run(name, n, physics, time_max, ranks=2, formulation="density-entropy", **settings):
     """Runs the scene; physics "hydro mixing" uses Price's switch unless settings say otherwise."""
-    run(["ics", "kh", "--variant", "sharp", "--contrast", 4, "--shear", 0, "--amplitude", 0, "--n", n,
-         "-o", work / f"blip{n}.hdf5"])
+    if not (work / f"blip{n}.hdf5").exists():  # one IC file per resolution
+        run(["ics", "kh", "--variant", "sharp", "--contrast", 4, "--shear", 0, "--amplitude", 0, "--n", n,
+             "-o", work / f"blip{n}.hdf5"])
     values = {"InitCondFile": work / f"blip{n}", "OutputDir": work / name, "TimeBegin": 0, "TimeMax": time_max,
               "BoxSize": 1, "NumDimensions": 2, "MaxSizeTimestep": 0.05, "TimeBetSnapshot": time_max,
               "Physics": physics, "DesNumNgb": 80, "MaxNumNgbDeviation": 0.1, "MixingSwitch": "price",
@@ -70,6 +71,7 @@ def contact_run(name, n, physics, time_max, ranks=2, formulation="density-entrop
 
 # The settings that meet targets.md section 7 (kernel and neighbours per dimension below).
 CONTACT = {"Physics": "hydro mixing", "SphFormulation": "pressure-entropy", "MixingSwitch": "none"}
+KERNEL_2D = {"SphKernel": "wendland2", "DesNumNgb": 36}
 
 
 def measure(out, label, axis, p0, layers, energy_bound=1e-4):
@@ -110,8 +112,7 @@ checks.check(pressure_entropy < 0.025, f"pressure-entropy with mixing: the press
 checks.check(pressure_entropy < 0.5 * mixing, "pressure-entropy does not halve the density-entropy error")
 
 # The issue's 1% in 2-D, at the settings that converge to it.
-out = contact_run("contact2d_n144", 144, "hydro mixing", 1.0, formulation="pressure-entropy", MixingSwitch="none",
-                  SphKernel="wendland2", DesNumNgb=36)
+out = contact_run("contact2d_n144", 144, "hydro mixing", 1.0, **CONTACT, **KERNEL_2D)
 e, _ = measure(out, "2-D, n = 144, pressure-entropy, alpha_u = 1, wendland2 36", 1, P0, 24)
 checks.check(e["max"] < 0.01, f"2-D, n = 144: the pressure error is {e['max']:.4f} (>= 1%)")
 
@@ -144,8 +145,7 @@ checks.check(e["max"] < 0.02, f"3-D glass: the pressure error is {e['max']:.4f} 
 
 for label, formulation, settings in (
         ("density-entropy", "density-entropy", {}), ("pressure-entropy", "pressure-entropy", {}),
-        ("the contact's settings", "pressure-entropy", {"MixingSwitch": "none", "SphKernel": "wendland2",
-                                                        "DesNumNgb": 36})):
+        ("the contact's settings", "pressure-entropy", {"MixingSwitch": "none", **KERNEL_2D})):
     fields = {}
     for ranks in (1, 2, 3):
         out = contact_run(f"ranks{ranks}_{label.replace(' ', '_')}", 32, "hydro mixing", 0.25, ranks=ranks,
